@@ -1,0 +1,50 @@
+// apple: the one command-line program. `apple --help` lists the subcommands.
+
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+
+#include <exception>
+#include <stdexcept>
+
+#include "apple/core/config.hpp"
+#include "commands.hpp"
+#include "exit_codes.hpp"
+
+namespace {
+constexpr const char* kVersion = "0.1.0";
+}
+
+int main(int argc, char** argv) {
+  CLI::App app{"apple: autonomous picking and palletizing robot, in simulation or on hardware"};
+  app.set_version_flag("--version", kVersion);
+  app.require_subcommand(1);
+
+  int exit_code = apple::cli::kExitOk;
+  apple::cli::add_run_command(app, exit_code);
+#ifdef APPLE_HAS_BENCH
+  apple::cli::add_bench_command(app, exit_code);
+#endif
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    fmt::print(stderr, "apple: {}\n\n{}", e.what(), app.help());
+    return apple::cli::kExitUsage;
+  } catch (const apple::ConfigError& e) {
+    fmt::print(stderr, "apple: bad configuration: {}\n", e.what());
+    return apple::cli::kExitUsage;
+  } catch (const std::invalid_argument& e) {
+    fmt::print(stderr, "apple: bad input: {}\n", e.what());
+    return apple::cli::kExitUsage;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "apple: error: {}\n", e.what());
+    return apple::cli::kExitError;
+  }
+  return exit_code;
+}

@@ -1,0 +1,52 @@
+#pragma once
+// Shared harness of every apple benchmark: cases registered with Google Benchmark under the name
+// "<case>/<impl>" are run with repetitions, and each repetition's time per call is collected into
+// one report whose JSON shape is the same for every benchmark:
+//   {"bench": "kinematics", "machine": "...", "cases": [
+//     {"case": "fk_jacobian_iiwa14", "impl": "apple", "median_ns": 0, "p90_ns": 0, "n": 0}, ...]}
+// Rows of one case with different impls run one after the other in the same process.
+
+#include <nlohmann/json_fwd.hpp>
+
+#include <string>
+#include <vector>
+
+namespace apple::bench {
+
+struct CaseResult {
+  std::string case_name;
+  std::string impl;
+  double median_ns = 0.0;  // median over repetitions of the mean time per call
+  double p90_ns = 0.0;     // 90th percentile over repetitions
+  int n = 0;               // repetitions measured
+};
+
+struct Report {
+  std::string bench;
+  std::string machine;
+  std::vector<CaseResult> cases;
+};
+
+struct RunOptions {
+  int repetitions = 30;
+  double min_seconds_per_repetition = 0.02;
+};
+
+/// "Intel(R) Xeon(R) ... (2 cores)", from /proc/cpuinfo.
+[[nodiscard]] std::string machine_description();
+
+/// Registers `function` as case `case_name` of implementation `impl`. `function` is a Google
+/// Benchmark body: `for (auto _ : state) { ... }`.
+template <typename Function>
+void add_case(const std::string& case_name, const std::string& impl, Function function);
+
+/// Runs every case added since the last run, then forgets them.
+[[nodiscard]] Report run_cases(const std::string& bench_name, const RunOptions& options);
+
+[[nodiscard]] nlohmann::json to_json(const Report& report);
+/// A table for people: case, impl, median, p90, and the ratio to the first impl of each case.
+[[nodiscard]] std::string to_table(const Report& report);
+
+}  // namespace apple::bench
+
+#include "bench_report_impl.hpp"

@@ -1,0 +1,48 @@
+# Target helpers: one per kind of target, so every target gets the same warnings and sanitizers.
+
+set(APPLE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+                   -Wnon-virtual-dtor -Woverloaded-virtual -Wnull-dereference)
+
+function(_apple_common target)
+  target_compile_options(${target} PRIVATE ${APPLE_WARNINGS})
+  if(APPLE_SANITIZERS)
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                             -fno-sanitize-recover=undefined)
+    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+  endif()
+endfunction()
+
+# apple_add_library(NAME SOURCES ... DEPS ...): library apple_NAME, alias apple::NAME, public headers
+# in include/apple/NAME.
+function(apple_add_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(apple_${name} ${ARG_SOURCES})
+  add_library(apple::${name} ALIAS apple_${name})
+  target_include_directories(apple_${name} PUBLIC "${PROJECT_SOURCE_DIR}/include"
+                                           PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+  target_link_libraries(apple_${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  _apple_common(apple_${name})
+endfunction()
+
+# apple_add_test(NAME SOURCES ... DEPS ...): a GoogleTest executable registered with CTest.
+function(apple_add_test name)
+  if(NOT APPLE_BUILD_TESTS)
+    return()
+  endif()
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE APPLE_SOURCE_ROOT="${APPLE_SOURCE_ROOT}")
+  _apple_common(${name})
+  add_test(NAME ${name} COMMAND ${name} --gtest_brief=1)
+  set_tests_properties(${name} PROPERTIES TIMEOUT 600)
+endfunction()
+
+# apple_add_executable(NAME SOURCES ... DEPS ...)
+function(apple_add_executable name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS})
+  target_compile_definitions(${name} PRIVATE APPLE_SOURCE_ROOT="${APPLE_SOURCE_ROOT}")
+  _apple_common(${name})
+endfunction()

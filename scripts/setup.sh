@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Installs every Debian/Ubuntu package apple needs to build, test and benchmark.
+# Idempotent and non-interactive; uses sudo when not run as root.
+#   scripts/setup.sh            core dependencies
+#   scripts/setup.sh --with-pcl also PCL, the optional baseline of `apple bench detect`
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build ccache pkg-config git
+  libeigen3-dev libyaml-cpp-dev libspdlog-dev libfmt-dev libcli11-dev nlohmann-json3-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  liburdfdom-dev liborocos-kdl-dev
+  libmujoco-dev libosmesa6-dev libegl-dev libpng-dev zlib1g-dev
+)
+for arg in "$@"; do
+  case "$arg" in
+    --with-pcl) packages+=(libpcl-dev) ;;
+    *) echo "setup.sh: unknown option '$arg' (known: --with-pcl)" >&2; exit 2 ;;
+  esac
+done
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup.sh: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+sudo=""
+[ "$(id -u)" -eq 0 ] || sudo="sudo"
+echo "setup.sh: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$sudo apt-get update -qq
+$sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
