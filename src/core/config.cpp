@@ -55,8 +55,8 @@ ConfigNode ConfigNode::load_file(const std::filesystem::path& path) {
 std::string ConfigNode::where() const {
   std::string text = *source_;
   const YAML::Mark mark = node_->Mark();
-  if (mark.line >= 0) text += ":" + std::to_string(mark.line + 1);
-  if (!path_.empty()) text += ": key '" + path_ + "'";
+  if (mark.line >= 0) text.append(":").append(std::to_string(mark.line + 1));
+  if (!path_.empty()) text.append(": key '").append(path_).append("'");
   return text;
 }
 
