@@ -1,0 +1,104 @@
+#pragma once
+// GraspExecutor: the grasp routine of the Velvet Fingers 2 (section III-E of the paper and the
+// authors' "smart grasp"). A pure tick function: time and the gripper state in, a GripperCommand
+// out; no clock, thread or driver inside, so scripted sensor traces test every transition.
+//
+//   idle ─grasp()─► closing ──LT or stall──► pull_in ──done──► holding ──release()──► releasing ─► idle
+//                     │  angle >= nothing_inside            │ MT: stop closing,       │ angle >= nothing_inside
+//                     ▼                                     │ below band: close again ▼
+//                   failed(nothing_inside)                  ▼                        failed(slipped)
+//   any state: opening current >= UT ─► failed(over_current), with zero current and belts stopped.
+//   open() from idle, holding or failed ─► opening ─► idle.
+//
+// Currents are in mA; the thresholds satisfy contact (LT) < stop closing (MT) < protect (UT).
+
+#include <cstdint>
+
+#include "apple/gripper/gripper_driver.hpp"
+
+namespace apple::gripper {
+
+struct GraspExecutorConfig {
+  // Closing at low current until fingertip contact (shared/FACTS.md "smart grasp").
+  double closing_current_mA = 200.0;      // ASSUMED scale: the demo's set-point 20 as 10 mA units
+  double contact_threshold_mA = 150.0;    // LT
+  double stall_delta_rad = 0.01;          // angle change below this over `stall_samples` samples...
+  int stall_samples = 3;                  // ...of `stall_period_s` each means the fingers stopped
+  double stall_period_s = 0.2;
+  double nothing_inside_rad = 1.5;        // closed this far: nothing between the fingers
+  // Pull-in: belts inwards while the gripper keeps closing compliantly.
+  double pull_in_current_mA = 300.0;      // closing current while pulling in
+  double stop_closing_threshold_mA = 400.0;  // MT: above it the closing stops (position held)...
+  double resume_closing_threshold_mA = 250.0;  // ...below it the closing resumes (the band of Fig. 5)
+  double belt_speed_mm_s = 60.0;
+  double max_belt_travel_mm = 90.0;
+  double belt_stall_mm_s = 5.0;           // belts slower than this for `stall_period_s`: stalled
+  double wrapped_rad = 0.2;               // both distal phalanges beyond this: enveloping grasp
+  // Holding.
+  double holding_current_mA = 350.0;      // ASSUMED scale: the demo's final set-point 35
+  double deflected_rad = 0.02;            // success needs a phalanx deflected beyond this
+  // Protection and time-outs.
+  double protect_threshold_mA = 1200.0;   // UT, below the motor's 1500 mA cap
+  double opening_current_mA = 400.0;      // current cap of the opening (position) moves
+  double open_rad = 0.05;                 // considered open below this
+  double closing_timeout_s = 4.0;
+  double pull_in_timeout_s = 3.0;
+  double opening_timeout_s = 3.0;
+};
+
+enum class GraspPhase : std::uint8_t { kIdle, kOpening, kClosing, kPullIn, kHolding, kReleasing, kFailed };
+enum class GraspFailure : std::uint8_t { kNone, kNothingInside, kTimeout, kOverCurrent, kSlipped, kBadState };
+
+[[nodiscard]] const char* to_string(GraspPhase phase);
+[[nodiscard]] const char* to_string(GraspFailure failure);
+
+struct GraspTick {
+  GripperCommand command;
+  GraspPhase phase = GraspPhase::kIdle;
+  GraspFailure failure = GraspFailure::kNone;
+  bool contact = false;       // LT was crossed in this grasp
+  bool enveloping = false;    // pull-in ended with both distal phalanges wrapped
+  double belt_travel_mm = 0.0;
+};
+
+class GraspExecutor {
+ public:
+  /// Throws std::invalid_argument naming the first threshold out of order (LT < MT < UT, ...).
+  explicit GraspExecutor(const GraspExecutorConfig& config = {});
+
+  /// Requests; each takes effect at the next tick. grasp() is ignored unless idle.
+  void grasp();
+  void release();
+  void open();
+
+  /// One step at time `now_s` (s, non-decreasing) with the latest gripper state.
+  [[nodiscard]] const GraspTick& tick(double now_s, const GripperState& state);
+
+  [[nodiscard]] GraspPhase phase() const { return out_.phase; }
+  [[nodiscard]] const GraspExecutorConfig& config() const { return config_; }
+
+ private:
+  enum class Request : std::uint8_t { kNone, kGrasp, kRelease, kOpen };
+
+  void enter(GraspPhase phase, double now_s, const GripperState& state);
+  void fail(GraspFailure failure);
+  [[nodiscard]] bool angle_stalled(double now_s, const GripperState& state);
+  [[nodiscard]] double mean_belt_position(const GripperState& state) const;
+
+  GraspExecutorConfig config_;
+  Request request_ = Request::kNone;
+  GraspTick out_;
+  double phase_start_s_ = 0.0;
+  // Stall detection: the angle at the last sample and how many quiet samples in a row.
+  double stall_sample_s_ = 0.0;
+  double stall_sample_rad_ = 0.0;
+  int quiet_samples_ = 0;
+  // Pull-in bookkeeping.
+  double belt_start_mm_ = 0.0;
+  double belt_check_s_ = 0.0;
+  double belt_check_mm_ = 0.0;
+  bool closing_stopped_ = false;
+  double held_angle_rad_ = 0.0;
+};
+
+}  // namespace apple::gripper
