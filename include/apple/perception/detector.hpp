@@ -1,0 +1,184 @@
+#pragma once
+// Object detection on a pallet from one depth cloud: the paper's Algorithm 1, done right.
+//
+//   cloud (camera frame) --T_world_camera--> world points (z up)
+//     -> support plane: seeded, bounded RANSAC for a plane within `alpha` of horizontal at
+//        h_pallet +- e_pallet, least-squares refined; a wrong plane's inliers are removed and the
+//        search retried until fewer than `min_remaining_fraction` of the points are left
+//     -> pallet box: minimum-area rectangle of the inliers in the plane (rotating calipers)
+//     -> crop: points inside the box between crop_min_height and d_eps above the plane
+//     -> Euclidean clusters (pixel grid for organized clouds, voxel grid otherwise)
+//     -> per cluster: ML Gaussian and eigen-decomposition; an elongated cluster (lambda1 well
+//        above lambda2) must have its main axis q1 within `alpha_axis` of the plane normal, in
+//        either direction; then a circle fit of the points projected along the normal gives
+//        centre and radius, accepted when round and no wider than r_max.
+// `detect_objects` is the one-call helper; the stages are public for tests and tuning.
+// See docs/perception.md for the math and the measured accuracy.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <cstddef>
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+#include "apple/core/config.hpp"
+#include "apple/core/geometry.hpp"
+#include "apple/perception/cloud.hpp"
+#include "apple/perception/clustering.hpp"
+#include "apple/perception/geometry2d.hpp"
+
+namespace apple::perception {
+
+struct DetectorConfig {
+  // Support plane (Algorithm 1: h_pallet, e_pallet, alpha).
+  double h_pallet = 0.144;        // m, expected height of the pallet top in the world frame (z)
+  double e_pallet = 0.05;         // m, accepted |plane height - h_pallet|
+  double alpha = 0.1745;          // rad (10 deg), largest angle of the plane normal from world z
+  double plane_threshold = 0.012; // m, inlier distance of the plane
+  int ransac_iterations = 200;    // hypotheses per attempt
+  int sample_window_px = 40;      // organized clouds: 2nd and 3rd sample within this many pixels
+  int ransac_score_points = 1000; // random points that score each hypothesis
+  int max_plane_attempts = 5;     // plane searches, each removing the last one's inliers
+  double min_remaining_fraction = 0.2;  // stop when fewer of the valid points are left
+  std::size_t min_plane_inliers = 2000;
+  std::uint64_t seed = 1;         // RANSAC's random generator; same seed, same result
+
+  // Crop: the paper's (d, d + d_eps) above the plane.
+  double crop_min_height = 0.015; // m, above the plane; below this is the pallet itself
+  double d_eps = 0.40;            // m, tallest object
+  double box_margin = 0.01;       // m, the pallet box grown by this on every side
+
+  ClusterConfig cluster{};
+
+  // Cylinder test.
+  double alpha_axis = 0.52;       // rad (30 deg), largest main-axis angle from the plane normal
+  double elongation = 3.0;        // lambda1 / lambda2 above which q1 is a main axis to test
+  double r_max = 0.05;            // m, widest graspable cylinder
+  double r_min = 0.01;            // m
+  double min_height = 0.03;       // m, lowest object top above the plane
+  double max_circle_rms = 0.004;  // m, RMS distance of the wall points from the fitted circle
+  double top_band = 0.015;        // m, points this close to the top count as the top disc
+  std::size_t min_wall_points = 20;  // fewer wall points: the radius comes from the top disc
+  std::size_t max_fit_points = 3000;  // per cluster; larger clusters are evenly subsampled
+  double min_disc_fill = 0.8;     // top-only view: hull area / circle area of a disc (box: <= 0.64)
+};
+
+/// Reads a DetectorConfig from YAML; every key is optional (defaults above), unknown keys and
+/// non-finite or out-of-range values throw ConfigError naming file, line and key. Keys are the
+/// member names; the clustering ones sit under `cluster:`.
+[[nodiscard]] DetectorConfig detector_config_from(const ConfigNode& node);
+
+enum class [[nodiscard]] DetectionStatus {
+  kFound,         ///< at least one upright cylinder
+  kNothingFound,  ///< a plane, but no cluster passed the cylinder test
+  kNoPlane,       ///< no plane within alpha of horizontal at h_pallet +- e_pallet
+  kEmptyCloud,    ///< no finite point at all
+};
+[[nodiscard]] std::string_view to_string(DetectionStatus status);
+
+enum class [[nodiscard]] PlaneStatus {
+  kFound,
+  kNoHypothesis,   ///< no sampled plane met the angle and height constraints
+  kTooFewLeft,     ///< wrong planes removed until fewer than min_remaining_fraction remained
+  kAttemptsUsed,   ///< max_plane_attempts planes found, none acceptable
+};
+[[nodiscard]] std::string_view to_string(PlaneStatus status);
+
+/// The pallet plane in the world frame and its extent.
+struct SupportPlane {
+  Plane plane;                    // world; normal points up (n.z > 0)
+  Eigen::Isometry3d T_world_plane = Eigen::Isometry3d::Identity();  // z = normal, on the plane
+  Rectangle2 box;                 // min-area rectangle of the inliers, in T_world_plane's x-y
+  std::size_t inliers = 0;
+  int attempts = 0;               // plane searches used
+};
+
+/// Why a cluster is or is not an upright cylinder.
+enum class [[nodiscard]] ClusterVerdict {
+  kCylinder,
+  kTilted,    ///< elongated, and the main axis is not within alpha_axis of the plane normal
+  kTooWide,   ///< fitted radius above r_max (or below r_min)
+  kNotRound,  ///< wall points too far from the best circle (boxes, lying cylinders)
+  kTooLow,    ///< top below min_height
+};
+[[nodiscard]] std::string_view to_string(ClusterVerdict verdict);
+
+struct DetectedCylinder {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  // world, m, on the axis at mid-height
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();   // world, unit, up: the support plane normal
+  double radius = 0.0;   // m, circle fit
+  double height = 0.0;   // m, from the plane to the top
+  std::size_t points = 0;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();        // ML Gaussian of the cluster, world, m
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // m^2
+  Eigen::Vector3d pca_axis = Eigen::Vector3d::UnitZ();   // q1 (elongated) or the eigenvector
+                                                         // nearest the normal; pointing up
+  double circle_rms = 0.0;  // m
+  bool touches_border = false;  // a pixel on the image border: the object may be cut off
+};
+
+struct RejectedCluster {
+  ClusterVerdict verdict = ClusterVerdict::kTilted;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  std::size_t points = 0;
+  double radius = 0.0;  // m, of the circle fit when it was reached
+};
+
+struct DetectionResult {
+  DetectionStatus status = DetectionStatus::kEmptyCloud;
+  PlaneStatus plane_status = PlaneStatus::kNoHypothesis;
+  SupportPlane plane;  // valid when plane_status == kFound
+  std::vector<DetectedCylinder> cylinders;
+  std::vector<RejectedCluster> rejected;
+  std::size_t valid_points = 0;    // finite points
+  std::size_t invalid_points = 0;  // NaN or infinite, skipped
+  std::size_t cropped_points = 0;
+};
+
+/// Everything a frame writes, kept between frames so a steady stream allocates nothing new.
+struct DetectorWorkspace {
+  std::vector<float> x, y, z;         // (cloud size) world points, NaN where invalid
+  std::vector<std::uint32_t> valid;   // indices of finite points
+  std::vector<std::uint32_t> active;  // points still in the plane search
+  std::vector<float> height;          // (cloud size) signed distance above the support plane
+  std::vector<std::uint32_t> crop;    // indices of cropped points
+  std::vector<Vec2> hull_candidates;
+  ClusterWorkspace cluster;
+  Clusters clusters;
+  std::vector<double> scratch;
+  std::vector<Vec2> wall, top;
+};
+
+/// Stage 1: maps `cloud` through T_world_camera into workspace.x/y/z and lists the finite points in
+/// workspace.valid. Returns the number of skipped (NaN or infinite) points. Throws
+/// std::invalid_argument when T_world_camera's linear part is not a rotation or has non-finite
+/// entries.
+std::size_t transform_to_world(const PointCloud& cloud, const Eigen::Isometry3d& T_world_camera,
+                               DetectorWorkspace& workspace);
+
+/// Stage 2: the support plane of the points in workspace.valid, and its min-area box. Fills
+/// `plane` and workspace.height when kFound.
+PlaneStatus find_support_plane(const PointCloud& layout, const DetectorConfig& config,
+                               DetectorWorkspace& workspace, SupportPlane& plane);
+
+/// Stage 5: the cylinder test and fit of one cluster (`indices` into workspace.x/y/z).
+ClusterVerdict analyze_cluster(std::span<const std::uint32_t> indices, const SupportPlane& plane,
+                               const DetectorConfig& config, DetectorWorkspace& workspace,
+                               DetectedCylinder& cylinder);
+
+/// The whole pipeline. `cloud` in the camera frame (organized or not); T_world_camera maps it into
+/// a world frame with z up (identity when the cloud already is in the world frame). Throws
+/// std::invalid_argument for a pose that is not a rigid transform or a cloud whose fields disagree.
+[[nodiscard]] DetectionResult detect_objects(const PointCloud& cloud,
+                                             const Eigen::Isometry3d& T_world_camera,
+                                             const DetectorConfig& config,
+                                             DetectorWorkspace& workspace);
+
+/// Convenience overload with a fresh workspace.
+[[nodiscard]] DetectionResult detect_objects(const PointCloud& cloud,
+                                             const Eigen::Isometry3d& T_world_camera,
+                                             const DetectorConfig& config = {});
+
+}  // namespace apple::perception

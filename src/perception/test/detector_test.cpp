@@ -1,0 +1,269 @@
+#include "apple/perception/detector.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+
+#include "apple/perception/evaluation.hpp"
+#include "apple/perception/synthetic.hpp"
+
+namespace apple::perception {
+namespace {
+
+Box pallet_box(double top, double yaw = 0.3) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(0, 0, 0.5 * top);
+  return {.T_frame_box = T, .half_extents = Eigen::Vector3d(0.6, 0.4, 0.5 * top)};
+}
+
+SceneObject upright(double x, double y, double top, double r, double h) {
+  SceneObject o{.kind = ObjectKind::kUprightCylinder};
+  o.cylinder = {.base = Eigen::Vector3d(x, y, top), .axis = Eigen::Vector3d::UnitZ(), .radius = r, .height = h};
+  return o;
+}
+
+SceneObject lying(double x, double y, double top, double r, double length, double yaw) {
+  SceneObject o{.kind = ObjectKind::kLyingCylinder};
+  const Eigen::Vector3d axis(std::cos(yaw), std::sin(yaw), 0.0);
+  o.cylinder = {.base = Eigen::Vector3d(x, y, top + r) - 0.5 * length * axis, .axis = axis, .radius = r, .height = length};
+  return o;
+}
+
+SceneObject box(double x, double y, double top, Eigen::Vector3d size, double yaw) {
+  SceneObject o{.kind = ObjectKind::kBox};
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(x, y, top + 0.5 * size.z());
+  o.box = {.T_frame_box = T, .half_extents = 0.5 * size};
+  return o;
+}
+
+// A camera `above` m over (0, 0, top), tilted by `tilt` rad towards +x.
+Eigen::Isometry3d camera_over(double top, double above, double tilt) {
+  const Eigen::Vector3d target(0, 0, top);
+  return look_at(target + Eigen::Vector3d(-std::tan(tilt) * above, 0.0, above), target, 0.4);
+}
+
+TEST(Detector, FindsWhatTheGeneratorPlacedOn50Scenes) {
+  DetectionEvalConfig config{.scenes = 50, .seed = 11};
+  const DetectionEvalResult r = evaluate_detection(config);
+  for (const auto& s : r.per_scene) {
+    SCOPED_TRACE(::testing::Message() << "scene seed " << s.seed);
+    EXPECT_EQ(s.false_positives, 0u);
+    EXPECT_NE(s.status, DetectionStatus::kNoPlane);
+  }
+  EXPECT_GT(r.required, 100u);
+  EXPECT_GE(r.recall, 0.98);
+  EXPECT_GE(r.precision, 0.99);
+  EXPECT_LE(r.center_error_m.median, 0.005);
+  EXPECT_LE(r.axis_error_deg.median, 2.0);
+  EXPECT_LE(r.radius_error_m.median, 0.003);
+}
+
+TEST(Detector, StrongTiltAndAFarCamera) {
+  for (const double tilt : {0.0, 0.35, 0.6}) {
+    SCOPED_TRACE(::testing::Message() << "tilt " << tilt);
+    const double top = 0.6;
+    std::vector<SceneObject> objects{upright(0.0, 0.0, top, 0.033, 0.25), upright(0.15, 0.1, top, 0.045, 0.1),
+                                     upright(-0.1, -0.15, top, 0.025, 0.3)};
+    const auto T = camera_over(top, 1.2, tilt);
+    const PointCloud cloud = render_scene({}, T, pallet_box(top), objects, 3);
+    const auto result = detect_objects(cloud, T, {.h_pallet = top});
+    ASSERT_EQ(result.status, DetectionStatus::kFound);
+    ASSERT_EQ(result.cylinders.size(), 3u);
+    for (const auto& object : objects) {
+      double best = 1e9;
+      const DetectedCylinder* nearest = nullptr;
+      for (const auto& c : result.cylinders) {
+        if ((c.center - object.center()).norm() < best) {
+          best = (c.center - object.center()).norm();
+          nearest = &c;
+        }
+      }
+      ASSERT_NE(nearest, nullptr);
+      EXPECT_NEAR(nearest->radius, object.cylinder.radius, 0.003);
+      EXPECT_NEAR(nearest->height, object.cylinder.height, 0.01);
+      EXPECT_GT(nearest->axis.z(), std::cos(0.02));
+      EXPECT_LT(best, 0.006);
+    }
+  }
+}
+
+TEST(Detector, RejectsLyingCylindersAndBoxes) {
+  const double top = 0.3;
+  std::vector<SceneObject> objects{lying(0.0, 0.0, top, 0.04, 0.25, 0.3), lying(0.15, 0.15, top, 0.03, 0.1, 1.2),
+                                   box(-0.15, 0.1, top, {0.08, 0.08, 0.2}, 0.5), box(0.1, -0.17, top, {0.2, 0.1, 0.06}, -0.4),
+                                   box(-0.12, -0.14, top, {0.09, 0.12, 0.12}, 0.0)};
+  for (const double tilt : {0.0, 0.4}) {
+    SCOPED_TRACE(::testing::Message() << "tilt " << tilt);
+    const auto T = camera_over(top, 0.9, tilt);
+    const PointCloud cloud = render_scene({}, T, pallet_box(top), objects, 4);
+    const auto result = detect_objects(cloud, T, {.h_pallet = top});
+    EXPECT_EQ(result.status, DetectionStatus::kNothingFound);
+    EXPECT_TRUE(result.cylinders.empty());
+    EXPECT_GE(result.rejected.size(), 4u);
+  }
+}
+
+TEST(Detector, NoObjectsMeansAPlaneAndNothingFound) {
+  const double top = 0.8;
+  std::vector<SceneObject> none;
+  const auto T = camera_over(top, 0.7, 0.2);
+  const PointCloud cloud = render_scene({}, T, pallet_box(top), none, 5);
+  const auto result = detect_objects(cloud, T, {.h_pallet = top});
+  EXPECT_EQ(result.status, DetectionStatus::kNothingFound);
+  ASSERT_EQ(result.plane_status, PlaneStatus::kFound);
+  EXPECT_NEAR(result.plane.plane.offset, top, 0.005);
+  EXPECT_GT(result.plane.plane.normal.z(), std::cos(0.01));
+}
+
+TEST(Detector, AcceptsMainAxesThatPointDown) {
+  // Wall points of tall upright cylinders; Eigen returns either sign of an eigenvector. Every one
+  // must pass, and some of them must have come out pointing down.
+  int pointing_down = 0;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    SCOPED_TRACE(::testing::Message() << "seed " << seed);
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::normal_distribution<double> noise(0.0, 0.0005);
+    const double r = 0.025 + 0.02 * u(rng), h = 0.2 + 0.1 * u(rng);
+    const Eigen::Vector2d c(u(rng), u(rng));
+    DetectorWorkspace ws;
+    std::vector<std::uint32_t> indices;
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    std::vector<Eigen::Vector3d> points;
+    for (int i = 0; i < 800; ++i) {
+      const double a = std::numbers::pi * u(rng), z = 0.02 + (h - 0.02) * u(rng);
+      points.emplace_back(c.x() + (r + noise(rng)) * std::cos(a), c.y() + (r + noise(rng)) * std::sin(a), z);
+    }
+    for (int i = 0; i < 200; ++i) {
+      const double a = 2 * std::numbers::pi * u(rng), rho = r * std::sqrt(u(rng));
+      points.emplace_back(c.x() + rho * std::cos(a), c.y() + rho * std::sin(a), h + noise(rng));
+    }
+    std::vector<Eigen::Vector3d> wall;
+    for (const auto& p : points) {
+      ws.x.push_back(static_cast<float>(p.x()));
+      ws.y.push_back(static_cast<float>(p.y()));
+      ws.z.push_back(static_cast<float>(p.z()));
+      ws.height.push_back(static_cast<float>(p.z()));
+      indices.push_back(static_cast<std::uint32_t>(indices.size()));
+      if (p.z() < h - 0.015) wall.push_back(p);
+    }
+    for (const auto& p : wall) mean += p / static_cast<double>(wall.size());
+    for (const auto& p : wall) cov += (p - mean) * (p - mean).transpose() / static_cast<double>(wall.size());
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+    eig.computeDirect(cov);
+    pointing_down += eig.eigenvectors().col(2).z() < 0.0 ? 1 : 0;
+    SupportPlane plane;  // z = 0, identity frame
+    DetectedCylinder cylinder;
+    EXPECT_EQ(analyze_cluster(indices, plane, {}, ws, cylinder), ClusterVerdict::kCylinder);
+    EXPECT_GT(cylinder.pca_axis.z(), 0.9);
+    EXPECT_NEAR(cylinder.radius, r, 0.002);
+    EXPECT_NEAR((cylinder.center.head<2>() - c).norm(), 0.0, 0.002);
+  }
+  EXPECT_GT(pointing_down, 0);
+}
+
+TEST(Detector, BadInput) {
+  // Empty and all-missing clouds.
+  EXPECT_EQ(detect_objects(PointCloud{}, Eigen::Isometry3d::Identity()).status, DetectionStatus::kEmptyCloud);
+  EXPECT_EQ(detect_objects(PointCloud::make_organized(8, 6), Eigen::Isometry3d::Identity()).status,
+            DetectionStatus::kEmptyCloud);
+  // A pose that is not a rotation.
+  Eigen::Isometry3d scaled = Eigen::Isometry3d::Identity();
+  scaled.linear() *= 1.5;
+  EXPECT_THROW((void)detect_objects(PointCloud::make_unorganized(3), scaled), std::invalid_argument);
+  Eigen::Isometry3d nan_pose = Eigen::Isometry3d::Identity();
+  nan_pose.translation().x() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW((void)detect_objects(PointCloud::make_unorganized(3), nan_pose), std::invalid_argument);
+  // Fields that disagree.
+  PointCloud broken = PointCloud::make_unorganized(3);
+  broken.y.pop_back();
+  EXPECT_THROW((void)detect_objects(broken, Eigen::Isometry3d::Identity()), std::invalid_argument);
+}
+
+TEST(Detector, SkipsAndCountsNonFinitePoints) {
+  Scene scene = generate_scene({}, 21);
+  std::size_t poisoned = 0;
+  const std::size_t before = scene.cloud.size() - count_finite(scene.cloud);
+  for (std::size_t i = 0; i < scene.cloud.size(); i += 97) {
+    if (!scene.cloud.is_finite(i)) continue;
+    scene.cloud.z[i] = (i % 2 == 0) ? std::numeric_limits<float>::infinity() : -std::numeric_limits<float>::infinity();
+    ++poisoned;
+  }
+  const auto result = detect_objects(scene.cloud, scene.T_world_camera, {.h_pallet = scene.pallet_top});
+  EXPECT_EQ(result.invalid_points, before + poisoned);
+  EXPECT_NE(result.status, DetectionStatus::kNoPlane);
+}
+
+TEST(Detector, NoPlaneAtTheWrongHeightOrInNoise) {
+  const Scene scene = generate_scene({}, 22);
+  const auto wrong = detect_objects(scene.cloud, scene.T_world_camera, {.h_pallet = scene.pallet_top + 1.5});
+  EXPECT_EQ(wrong.status, DetectionStatus::kNoPlane);
+  EXPECT_NE(wrong.plane_status, PlaneStatus::kFound);
+
+  // Uniform noise in a cube: no plane has min_plane_inliers; each attempt removes what it found
+  // until fewer than 20 % are left or the attempts run out, never an endless loop.
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  PointCloud noise = PointCloud::make_unorganized(20000);
+  for (std::size_t i = 0; i < noise.size(); ++i) noise.set_point(i, {u(rng), u(rng), u(rng)});
+  const auto result = detect_objects(noise, Eigen::Isometry3d::Identity(), {.h_pallet = 0.0, .e_pallet = 1.0});
+  EXPECT_EQ(result.status, DetectionStatus::kNoPlane);
+  EXPECT_LE(result.plane.attempts, DetectorConfig{}.max_plane_attempts);
+}
+
+TEST(Detector, RetriesUntilTooFewPointsRemain) {
+  // Planes at the right height, but never enough inliers: attempts remove them one by one.
+  const Scene scene = generate_scene({}, 23);
+  DetectorConfig config{.h_pallet = scene.pallet_top, .max_plane_attempts = 100, .min_plane_inliers = 100000000};
+  const auto result = detect_objects(scene.cloud, scene.T_world_camera, config);
+  EXPECT_EQ(result.status, DetectionStatus::kNoPlane);
+  EXPECT_TRUE(result.plane_status == PlaneStatus::kTooFewLeft || result.plane_status == PlaneStatus::kNoHypothesis);
+  EXPECT_GE(result.plane.attempts, 2);
+}
+
+TEST(Detector, SameSeedSameResultAndUnorganizedAgrees) {
+  const Scene scene = generate_scene({.min_cylinders = 5}, 24);
+  const DetectorConfig config{.h_pallet = scene.pallet_top};
+  const auto a = detect_objects(scene.cloud, scene.T_world_camera, config);
+  const auto b = detect_objects(scene.cloud, scene.T_world_camera, config);
+  ASSERT_EQ(a.cylinders.size(), b.cylinders.size());
+  for (std::size_t k = 0; k < a.cylinders.size(); ++k) EXPECT_EQ(a.cylinders[k].center, b.cylinders[k].center);
+
+  // The same points without the pixel grid go through the voxel clustering.
+  PointCloud flat;
+  for (std::size_t i = 0; i < scene.cloud.size(); ++i) {
+    if (scene.cloud.is_finite(i)) flat.push_back(scene.cloud.point(i));
+  }
+  const auto c = detect_objects(flat, scene.T_world_camera, config);
+  ASSERT_EQ(a.status, DetectionStatus::kFound);
+  std::size_t interior_a = 0, matched = 0;
+  for (const auto& ca : a.cylinders) {
+    if (ca.touches_border) continue;
+    ++interior_a;
+    for (const auto& cc : c.cylinders) matched += (cc.center - ca.center).norm() < 0.005 ? 1 : 0;
+  }
+  EXPECT_EQ(matched, interior_a);
+}
+
+TEST(DetectorConfig, ReadsYamlAndRejectsUnknownKeys) {
+  const auto config = detector_config_from(ConfigNode::parse("h_pallet: 0.5\nr_max: 0.06\ncluster:\n  tolerance: 0.02\n", "test.yaml"));
+  EXPECT_DOUBLE_EQ(config.h_pallet, 0.5);
+  EXPECT_DOUBLE_EQ(config.r_max, 0.06);
+  EXPECT_DOUBLE_EQ(config.cluster.tolerance, 0.02);
+  EXPECT_DOUBLE_EQ(config.e_pallet, DetectorConfig{}.e_pallet);
+  EXPECT_THROW((void)detector_config_from(ConfigNode::parse("h_palet: 0.5\n", "test.yaml")), ConfigError);
+  EXPECT_THROW((void)detector_config_from(ConfigNode::parse("alpha: 3.0\n", "test.yaml")), ConfigError);
+}
+
+}  // namespace
+}  // namespace apple::perception
