@@ -1,0 +1,100 @@
+#pragma once
+// sim::Scenario: the world a simulation starts from, read from a scenario YAML (schema in
+// docs/simulation.md). Loading validates everything a user can get wrong (unknown keys and model
+// types, missing files, objects inside each other) and throws apple::ConfigError naming the file,
+// the line and the key; sim::World then never fails on a loaded Scenario.
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "apple/core/config.hpp"
+#include "apple/robot/model.hpp"
+
+namespace apple::sim {
+
+enum class GoodsType : std::uint8_t { kBottle, kCan };
+enum class PalletType : std::uint8_t { kEur, kEurHalf };
+
+/// Goods dimensions and masses (shared/FACTS.md): 0.5 l beer bottle and can.
+struct GoodsShape {
+  double radius_m;
+  double height_m;
+  double mass_kg;
+};
+[[nodiscard]] GoodsShape goods_shape(GoodsType type);
+/// Pallet footprint and height: EUR 1.2 x 0.8 x 0.144 m, EUR half 0.8 x 0.6 x 0.13 m.
+[[nodiscard]] Eigen::Vector3d pallet_size(PalletType type);
+[[nodiscard]] std::string_view to_string(GoodsType type);
+[[nodiscard]] std::string_view to_string(PalletType type);
+
+/// x, y in m and yaw in rad, in the hall (world) frame.
+struct Pose2 {
+  double x = 0.0;
+  double y = 0.0;
+  double yaw = 0.0;
+};
+
+struct GoodsSpec {
+  std::string name;           // unique MuJoCo body name, "storage_bottle_07", "object_2"
+  GoodsType type = GoodsType::kBottle;
+  Eigen::Vector3d p_world_bottom = Eigen::Vector3d::Zero();  // m, centre of the bottom face
+  std::string where;          // "file:line: key 'pallets.0.goods'", for messages
+};
+
+struct PalletSpec {
+  std::string name;
+  PalletType type = PalletType::kEur;
+  Pose2 pose;                 // centre of the footprint on the floor
+  std::string where;
+};
+
+struct RackSpec {
+  Pose2 pose;                         // centre of the footprint
+  Eigen::Vector3d size_m{2.7, 1.1, 3.0};  // length along its x, depth, height
+  int levels = 3;
+};
+
+struct DepthNoiseSpec {
+  bool enabled = true;
+  double sigma_at_1m_m = 0.0012;   // structured-light depth noise sigma = this * z^2 (z in m)
+  double quantization_at_1m_m = 0.001;  // depth step = this * z^2
+  double edge_dropout = 0.6;       // probability a pixel on a depth edge (> 5 cm jump) is missing
+  double random_dropout = 0.005;   // probability any pixel is missing
+};
+
+struct Scenario {
+  std::string name;
+  std::uint64_t seed = 1;
+  double timestep_s = 0.001;
+
+  std::filesystem::path urdf;            // absolute
+  std::filesystem::path mjcf_body;       // absolute, models/apple/apple_iiwa14_vf2.xml
+  std::filesystem::path mjcf_actuation;  // absolute, models/apple/apple_iiwa14_vf2_actuation.xml
+  robot::JointVector initial_q;          // (7) rad
+  double initial_opening_rad = 0.0;
+
+  Pose2 truck;
+  bool half_pallet_on_forks = true;
+
+  Eigen::Vector2d hall_size_m{24.0, 16.0};
+  double wall_height_m = 4.0;
+  std::vector<Eigen::Vector2d> pillars;  // m, centres; 0.4 x 0.4 m, wall height
+  std::vector<RackSpec> racks;
+
+  std::vector<PalletSpec> pallets;
+  std::vector<GoodsSpec> goods;
+
+  DepthNoiseSpec palm_camera_noise;
+};
+
+/// Reads a scenario. Relative paths are taken from `root` (the folder with models/ and scenarios/).
+/// Throws ConfigError "<file>:<line>: key '<key>': <what>" for any bad value.
+[[nodiscard]] Scenario load_scenario(const ConfigNode& node, const std::filesystem::path& root);
+[[nodiscard]] Scenario load_scenario_file(const std::filesystem::path& file, const std::filesystem::path& root);
+
+}  // namespace apple::sim

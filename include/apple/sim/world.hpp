@@ -1,0 +1,105 @@
+#pragma once
+// sim::World: the MuJoCo world of a Scenario, stepped headless, behind the same driver interfaces a
+// real robot adapter implements (robot::ArmDriver, gripper::GripperDriver, perception::DepthCamera,
+// localization::Lidar). Model, workspace, free function in MuJoCo's own terms: the mjModel is built
+// once from the scenario, the mjData is the workspace, `step()` advances both controllers and the
+// physics by one timestep. Nothing is global: the random generator of the sensor noise is seeded from
+// Scenario::seed, so a World is deterministic for a given scenario.
+//
+// Frames: "world" is the hall frame (z up, floor at z = 0); "base" is the truck's truck_base, the root
+// of robot::Model (robot::forward_kinematics poses equal MuJoCo's body poses in that frame).
+
+#include <Eigen/Geometry>
+
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "apple/gripper/gripper_driver.hpp"
+#include "apple/localization/lidar.hpp"
+#include "apple/perception/depth_camera.hpp"
+#include "apple/robot/arm_driver.hpp"
+#include "apple/sim/scenario.hpp"
+
+struct mjModel_;
+struct mjData_;
+
+namespace apple::sim {
+
+/// The scenario's MJCF scene text (the robot pieces are <include>d by file name, see world.cpp).
+[[nodiscard]] std::string scene_mjcf(const Scenario& scenario);
+
+/// Tunable constants of the gripper's motor and belt model (docs/simulation.md, "Belt model").
+struct GripperModelConfig {
+  double opening_torque_per_mA = 0.004;     // N m of tendon force per mA of the opening motor
+  double opening_stall_current_mA = 2000.0; // current the supply gives at standstill
+  double opening_no_load_speed = 6.0;       // rad/s of the tendon at which back-EMF leaves no current
+  double opening_friction_mA = 40.0;        // current that only overcomes the gear friction
+  double position_kp_mA_per_rad = 4000.0;   // firmware position loop (kPosition)
+  double position_kd_mA_s_per_rad = 150.0;
+  double belt_force_per_mA = 0.05;          // N of belt pull per mA
+  double belt_friction_mA = 60.0;           // current of a freely running belt
+  double belt_mu = 0.9;                     // rubber belt on glass or aluminium, ASSUMED
+  double belt_stiffness_N_per_m = 20000.0;  // stick-slip bristle stiffness
+  double belt_damping_N_s_per_m = 100.0;    // stick-slip bristle damping
+};
+
+/// Joint-level arm controller: computed torque τ = M (q̈* + Kp e + Kd ė) + bias, clamped to the
+/// effort limits. Kp = ω², Kd = 2ζω.
+struct ArmControllerConfig {
+  double bandwidth_rad_s = 2.0 * 3.141592653589793 * 8.0;  // ω
+  double damping_ratio = 1.0;                              // ζ
+};
+
+struct WorldConfig {
+  GripperModelConfig gripper;
+  ArmControllerConfig arm;
+};
+
+class World {
+ public:
+  /// Builds the MuJoCo model of `scenario`. Throws std::runtime_error with MuJoCo's message when the
+  /// model does not compile (a bug of the generator or of a models/ file, never of a loaded Scenario).
+  explicit World(const Scenario& scenario, const WorldConfig& config = {});
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  /// One physics step of Scenario::timestep_s: arm controller, gripper motor and belt model, mj_step.
+  void step();
+  /// Steps until time() has advanced by `seconds` (rounded to whole steps).
+  void step_for(double seconds);
+  [[nodiscard]] double time_s() const;
+  [[nodiscard]] double timestep_s() const;
+
+  [[nodiscard]] robot::ArmDriver& arm();
+  [[nodiscard]] gripper::GripperDriver& gripper();
+  /// The palm depth camera, created on first use (opens the EGL context; throws std::runtime_error
+  /// when no offscreen OpenGL is available).
+  [[nodiscard]] perception::DepthCamera& palm_camera();
+  [[nodiscard]] localization::Lidar& lidar();
+
+  /// An RGB image (width x height x 3, row 0 at the top) from the fixed camera "scene".
+  [[nodiscard]] std::vector<unsigned char> render_scene_rgb(int width, int height);
+
+  [[nodiscard]] int body_id(std::string_view name) const;  // throws std::invalid_argument if unknown
+  [[nodiscard]] Eigen::Isometry3d T_world_body(std::string_view name) const;
+  [[nodiscard]] Eigen::Isometry3d T_world_site(std::string_view name) const;
+  [[nodiscard]] Eigen::Isometry3d T_world_base() const;
+  /// Places free body `name` (a good or the half pallet) at T_world_body with zero velocity.
+  void set_free_body_pose(std::string_view name, const Eigen::Isometry3d& T_world_body);
+
+  [[nodiscard]] const Scenario& scenario() const;
+  [[nodiscard]] const std::string& mjcf() const;
+  [[nodiscard]] const mjModel_* model() const;
+  [[nodiscard]] mjData_* data();
+  [[nodiscard]] const mjData_* data() const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace apple::sim

@@ -1,0 +1,128 @@
+// The scenario's MJCF scene. The robot's body tree and actuation come from models/ by <include>
+// (the files are placed in MuJoCo's virtual file system under their base names by world.cpp); the
+// truck, pallets, goods and hall are generated here from the Scenario.
+
+#include <fmt/core.h>
+
+#include <cmath>
+#include <string>
+
+#include "apple/sim/world.hpp"
+
+namespace apple::sim {
+namespace {
+
+void box(std::string& out, std::string_view klass, const Eigen::Vector3d& centre, const Eigen::Vector3d& half,
+         double yaw = 0.0, std::string_view name = {}) {
+  out += fmt::format("      <geom {}class=\"{}\" type=\"box\" pos=\"{:.6f} {:.6f} {:.6f}\" size=\"{:.6f} {:.6f} {:.6f}\" euler=\"0 0 {:.9f}\"/>\n",
+                     name.empty() ? std::string() : fmt::format("name=\"{}\" ", name), klass, centre.x(), centre.y(),
+                     centre.z(), half.x(), half.y(), half.z(), yaw);
+}
+
+// Pallet geoms in the pallet body frame (origin at the floor centre of the footprint): the top deck
+// and three stringers along x, leaving fork pockets.
+void pallet_geoms(std::string& out, PalletType type) {
+  const Eigen::Vector3d size = pallet_size(type);
+  const double deck = 0.022;
+  box(out, "apple_pallet", {0, 0, size.z() - 0.5 * deck}, {0.5 * size.x(), 0.5 * size.y(), 0.5 * deck});
+  const double leg = size.z() - deck;
+  for (double y : {-0.5 * size.y() + 0.05, 0.0, 0.5 * size.y() - 0.05}) {
+    box(out, "apple_pallet", {0, y, 0.5 * leg}, {0.5 * size.x(), 0.05, 0.5 * leg});
+  }
+}
+
+}  // namespace
+
+std::string scene_mjcf(const Scenario& s) {
+  std::string out;
+  out += fmt::format("<mujoco model=\"apple_{}\">\n", s.name);
+  out += "  <compiler angle=\"radian\" eulerseq=\"XYZ\"/>\n";
+  out += fmt::format(
+      "  <option timestep=\"{}\" integrator=\"Euler\" cone=\"pyramidal\" impratio=\"1\">\n"
+      "    <flag multiccd=\"enable\" warmstart=\"enable\"/>\n  </option>\n",
+      s.timestep_s);
+  out += "  <size nconmax=\"1500\" njmax=\"6000\" nstack=\"3000000\"/>\n";
+  out += "  <statistic extent=\"10\" center=\"0 0 1\"/>\n";
+  out += "  <visual><global offwidth=\"1280\" offheight=\"960\"/><map znear=\"0.005\" zfar=\"6\"/>"
+         "<quality shadowsize=\"0\" offsamples=\"0\"/></visual>\n";
+  out += "  <include file=\"apple_iiwa14_vf2_actuation.xml\"/>\n";
+  out += R"(  <default>
+    <default class="apple_static"><geom contype="1" conaffinity="1" rgba="0.6 0.6 0.62 1" group="0"/></default>
+    <default class="apple_truck"><geom contype="4" conaffinity="1" rgba="0.8 0.1 0.1 1" group="0"/></default>
+    <default class="apple_pallet"><geom contype="1" conaffinity="1" friction="0.6 0.005 0.0001" rgba="0.76 0.6 0.42 1" group="0"/></default>
+    <default class="apple_goods"><geom type="cylinder" contype="1" conaffinity="1" condim="3" friction="0.6 0.005 0.0001" group="0"/></default>
+  </default>
+)";
+  out += "  <worldbody>\n";
+  out += "    <light directional=\"true\" pos=\"0 0 6\" dir=\"0.3 0.2 -1\" castshadow=\"false\"/>\n";
+  const double hx = 0.5 * s.hall_size_m.x(), hy = 0.5 * s.hall_size_m.y(), wh = s.wall_height_m;
+  out += fmt::format("    <geom name=\"floor\" class=\"apple_static\" type=\"plane\" size=\"{} {} 0.1\" rgba=\"0.45 0.45 0.42 1\"/>\n", hx, hy);
+  out += "    <body name=\"hall\">\n";
+  box(out, "apple_static", {hx + 0.1, 0, 0.5 * wh}, {0.1, hy + 0.2, 0.5 * wh});
+  box(out, "apple_static", {-hx - 0.1, 0, 0.5 * wh}, {0.1, hy + 0.2, 0.5 * wh});
+  box(out, "apple_static", {0, hy + 0.1, 0.5 * wh}, {hx, 0.1, 0.5 * wh});
+  box(out, "apple_static", {0, -hy - 0.1, 0.5 * wh}, {hx, 0.1, 0.5 * wh});
+  for (const auto& p : s.pillars) box(out, "apple_static", {p.x(), p.y(), 0.5 * wh}, {0.2, 0.2, 0.5 * wh});
+  for (const RackSpec& rack : s.racks) {
+    const double c = std::cos(rack.pose.yaw), sn = std::sin(rack.pose.yaw);
+    const auto at = [&](double x, double y, double z) {
+      return Eigen::Vector3d(rack.pose.x + c * x - sn * y, rack.pose.y + sn * x + c * y, z);
+    };
+    const Eigen::Vector3d half = 0.5 * rack.size_m;
+    for (double ux : {-half.x() + 0.05, half.x() - 0.05}) {
+      for (double uy : {-half.y() + 0.05, half.y() - 0.05}) {
+        box(out, "apple_static", at(ux, uy, half.z()), {0.05, 0.05, half.z()}, rack.pose.yaw);
+      }
+    }
+    for (int level = 0; level < rack.levels; ++level) {
+      const double z = 0.1 + level * rack.size_m.z() / rack.levels;
+      box(out, "apple_static", at(0, 0, z), {half.x(), half.y(), 0.03}, rack.pose.yaw);
+    }
+  }
+  out += "    </body>\n";
+
+  // The CitiTruck: a mocap body (static now; later issues move it through mocap_pos/mocap_quat).
+  // Base frame at the fixed (fork-wheel) axle, x towards the steer wheel, forks pointing backwards.
+  out += fmt::format("    <body name=\"truck_base\" mocap=\"true\" pos=\"{:.6f} {:.6f} 0\" euler=\"0 0 {:.9f}\">\n",
+                     s.truck.x, s.truck.y, s.truck.yaw);
+  box(out, "apple_truck", {1.55, 0.0, 0.6}, {0.35, 0.3, 0.6});            // drive unit and battery
+  box(out, "apple_truck", {1.17, 0.0, 0.75}, {0.03, 0.3, 0.75});          // mast / load backrest
+  box(out, "apple_truck", {0.475, 0.12, 0.1075}, {0.675, 0.05, 0.0125});  // forks, top at 0.12 m
+  box(out, "apple_truck", {0.475, -0.12, 0.1075}, {0.675, 0.05, 0.0125});
+  box(out, "apple_truck", {0.114, -0.265, 0.2975}, {0.07, 0.07, 0.2975});  // arm pedestal
+  out += "      <include file=\"apple_iiwa14_vf2.xml\"/>\n";
+  out += "      <site name=\"lidar\" pos=\"1.7 0 1.9\"/>\n";
+  out += "    </body>\n";
+
+  if (s.half_pallet_on_forks) {
+    const double c = std::cos(s.truck.yaw), sn = std::sin(s.truck.yaw);
+    const double px = 0.75, fork_top = 0.12 - 0.108 + 0.0005;  // deck underside on the forks
+    out += fmt::format("    <body name=\"half_pallet\" pos=\"{:.6f} {:.6f} {:.6f}\" euler=\"0 0 {:.9f}\">\n      <freejoint/>\n",
+                       s.truck.x + c * px, s.truck.y + sn * px, fork_top, s.truck.yaw);
+    out += "      <inertial pos=\"0 0 0.08\" mass=\"9\" diaginertia=\"0.3 0.5 0.75\"/>\n";
+    pallet_geoms(out, PalletType::kEurHalf);
+    out += "    </body>\n";
+  }
+  for (const PalletSpec& pallet : s.pallets) {
+    out += fmt::format("    <body name=\"{}\" pos=\"{:.6f} {:.6f} 0\" euler=\"0 0 {:.9f}\">\n", pallet.name,
+                       pallet.pose.x, pallet.pose.y, pallet.pose.yaw);
+    pallet_geoms(out, pallet.type);
+    out += "    </body>\n";
+  }
+  for (const GoodsSpec& g : s.goods) {
+    const GoodsShape shape = goods_shape(g.type);
+    const char* rgba = g.type == GoodsType::kBottle ? "0.25 0.15 0.05 1" : "0.75 0.78 0.8 1";
+    out += fmt::format("    <body name=\"{}\" pos=\"{:.6f} {:.6f} {:.6f}\">\n      <freejoint/>\n", g.name,
+                       g.p_world_bottom.x(), g.p_world_bottom.y(), g.p_world_bottom.z() + 0.5 * shape.height_m + 1e-4);
+    out += fmt::format("      <geom class=\"apple_goods\" size=\"{} {}\" mass=\"{}\" rgba=\"{}\"/>\n    </body>\n",
+                       shape.radius_m, 0.5 * shape.height_m, shape.mass_kg, rgba);
+  }
+  // The fixed camera of `apple sim`'s scene picture: behind and above the truck, looking at the
+  // storage pallet.
+  out += fmt::format("    <camera name=\"scene\" mode=\"targetbody\" target=\"truck_base\" pos=\"{:.3f} {:.3f} 3.2\" fovy=\"60\"/>\n",
+                     s.truck.x - 2.5, s.truck.y - 3.5);
+  out += "  </worldbody>\n</mujoco>\n";
+  return out;
+}
+
+}  // namespace apple::sim

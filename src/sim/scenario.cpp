@@ -1,0 +1,229 @@
+#include "apple/sim/scenario.hpp"
+
+#include <fmt/core.h>
+
+#include <cmath>
+#include <numbers>
+
+namespace apple::sim {
+namespace {
+
+std::vector<double> read_fixed(const ConfigNode& node, std::size_t count) {
+  auto values = node.as<std::vector<double>>();
+  if (values.size() != count) node.fail(fmt::format("expected {} numbers, got {}", count, values.size()));
+  return values;
+}
+
+Pose2 read_pose2(const ConfigNode& node) {
+  const auto v = read_fixed(node, 3);
+  return {v[0], v[1], v[2]};
+}
+
+std::filesystem::path read_file_path(const ConfigNode& node, const std::filesystem::path& root) {
+  const std::filesystem::path path = root / node.as<std::string>();
+  if (!std::filesystem::is_regular_file(path)) node.fail(fmt::format("file '{}' does not exist", path.string()));
+  return path;
+}
+
+GoodsType read_goods_type(const ConfigNode& node) {
+  const auto text = node.as<std::string>();
+  if (text == "bottle") return GoodsType::kBottle;
+  if (text == "can") return GoodsType::kCan;
+  node.fail(fmt::format("unknown goods model '{}' (known: bottle, can)", text));
+}
+
+PalletType read_pallet_type(const ConfigNode& node) {
+  const auto text = node.as<std::string>();
+  if (text == "eur") return PalletType::kEur;
+  if (text == "eur_half") return PalletType::kEurHalf;
+  node.fail(fmt::format("unknown pallet model '{}' (known: eur, eur_half)", text));
+}
+
+// Axis-aligned (in the pallet frame) test: is the point p (world, x y) inside the pallet footprint?
+bool inside_footprint(const PalletSpec& pallet, const Eigen::Vector2d& p_world, double margin_m) {
+  const Eigen::Vector3d size = pallet_size(pallet.type);
+  const double c = std::cos(pallet.pose.yaw), s = std::sin(pallet.pose.yaw);
+  const Eigen::Vector2d d = p_world - Eigen::Vector2d(pallet.pose.x, pallet.pose.y);
+  const Eigen::Vector2d p_pallet(c * d.x() + s * d.y(), -s * d.x() + c * d.y());
+  return std::abs(p_pallet.x()) < 0.5 * size.x() + margin_m && std::abs(p_pallet.y()) < 0.5 * size.y() + margin_m;
+}
+
+void check_no_overlap(const Scenario& scenario) {
+  // Goods against goods: upright cylinders.
+  for (std::size_t i = 0; i < scenario.goods.size(); ++i) {
+    const GoodsSpec& a = scenario.goods[i];
+    const GoodsShape sa = goods_shape(a.type);
+    for (std::size_t j = 0; j < i; ++j) {
+      const GoodsSpec& b = scenario.goods[j];
+      const GoodsShape sb = goods_shape(b.type);
+      const double horizontal = (a.p_world_bottom - b.p_world_bottom).head<2>().norm();
+      const bool vertical = a.p_world_bottom.z() < b.p_world_bottom.z() + sb.height_m &&
+                            b.p_world_bottom.z() < a.p_world_bottom.z() + sa.height_m;
+      if (vertical && horizontal < sa.radius_m + sb.radius_m - 1e-6) {
+        throw ConfigError(fmt::format("{}: {} '{}' is inside {} '{}' ({}): axes {:.3f} m apart, need {:.3f} m",
+                                      a.where, to_string(a.type), a.name, to_string(b.type), b.name, b.where,
+                                      horizontal, sa.radius_m + sb.radius_m));
+      }
+    }
+    // Goods against pallets: a bottom below a pallet's top inside its footprint.
+    for (const PalletSpec& pallet : scenario.pallets) {
+      const double top = pallet_size(pallet.type).z();
+      if (a.p_world_bottom.z() < top - 1e-6 && inside_footprint(pallet, a.p_world_bottom.head<2>(), sa.radius_m)) {
+        throw ConfigError(fmt::format("{}: {} '{}' at z {:.3f} m is inside pallet '{}' ({}), whose top is at {:.3f} m",
+                                      a.where, to_string(a.type), a.name, a.p_world_bottom.z(), pallet.name,
+                                      pallet.where, top));
+      }
+    }
+  }
+  for (std::size_t i = 0; i < scenario.pallets.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      const PalletSpec& a = scenario.pallets[i];
+      const PalletSpec& b = scenario.pallets[j];
+      const double distance = std::hypot(a.pose.x - b.pose.x, a.pose.y - b.pose.y);
+      const double reach = 0.5 * (pallet_size(a.type).head<2>().norm() + pallet_size(b.type).head<2>().norm());
+      if (distance < reach) {
+        throw ConfigError(fmt::format("{}: pallet '{}' overlaps pallet '{}' ({}): centres {:.3f} m apart, need {:.3f} m",
+                                      a.where, a.name, b.name, b.where, distance, reach));
+      }
+    }
+  }
+}
+
+}  // namespace
+
+GoodsShape goods_shape(GoodsType type) {
+  switch (type) {
+    case GoodsType::kBottle: return {0.033, 0.250, 0.85};
+    case GoodsType::kCan: return {0.033, 0.168, 0.53};
+  }
+  return {0.033, 0.250, 0.85};
+}
+
+Eigen::Vector3d pallet_size(PalletType type) {
+  return type == PalletType::kEur ? Eigen::Vector3d(1.2, 0.8, 0.144) : Eigen::Vector3d(0.8, 0.6, 0.13);
+}
+
+std::string_view to_string(GoodsType type) { return type == GoodsType::kBottle ? "bottle" : "can"; }
+std::string_view to_string(PalletType type) { return type == PalletType::kEur ? "eur" : "eur_half"; }
+
+Scenario load_scenario(const ConfigNode& node, const std::filesystem::path& root) {
+  node.expect_only({"name", "seed", "physics", "robot", "truck", "hall", "pallets", "objects", "palm_camera"});
+  Scenario scenario;
+  scenario.name = node.get<std::string>("name");
+  scenario.seed = node.get<std::uint64_t>("seed");
+
+  if (auto physics = node.find("physics")) {
+    physics->expect_only({"timestep"});
+    scenario.timestep_s = physics->get_or<double>("timestep", scenario.timestep_s);
+    if (scenario.timestep_s < 1e-4 || scenario.timestep_s > 0.005) {
+      (*physics)["timestep"].fail(fmt::format("expected 0.0001 to 0.005 s, got {}", scenario.timestep_s));
+    }
+  }
+
+  const ConfigNode robot_node = node["robot"];
+  robot_node.expect_only({"urdf", "mjcf", "mjcf_actuation", "initial_joint_positions", "initial_opening"});
+  scenario.urdf = read_file_path(robot_node["urdf"], root);
+  scenario.mjcf_body = read_file_path(robot_node["mjcf"], root);
+  scenario.mjcf_actuation = read_file_path(robot_node["mjcf_actuation"], root);
+  const ConfigNode q_node = robot_node["initial_joint_positions"];
+  const auto q0 = read_fixed(q_node, robot::kMaxDof);
+  scenario.initial_q.resize(robot::kMaxDof);
+  for (int j = 0; j < robot::kMaxDof; ++j) scenario.initial_q[j] = q0[static_cast<std::size_t>(j)];
+  scenario.initial_opening_rad = robot_node.get_or<double>("initial_opening", 0.0);
+
+  if (auto truck = node.find("truck")) {
+    truck->expect_only({"pose", "half_pallet"});
+    if (truck->has("pose")) scenario.truck = read_pose2((*truck)["pose"]);
+    scenario.half_pallet_on_forks = truck->get_or<bool>("half_pallet", true);
+  }
+
+  if (auto hall = node.find("hall")) {
+    hall->expect_only({"size", "wall_height", "pillars", "racks"});
+    if (hall->has("size")) {
+      const auto size = read_fixed((*hall)["size"], 2);
+      scenario.hall_size_m = {size[0], size[1]};
+      if (size[0] < 4.0 || size[1] < 4.0) (*hall)["size"].fail("expected at least 4 x 4 m");
+    }
+    scenario.wall_height_m = hall->get_or<double>("wall_height", scenario.wall_height_m);
+    if (auto pillars = hall->find("pillars")) {
+      for (std::size_t i = 0; i < pillars->size(); ++i) {
+        const auto p = read_fixed(pillars->at(i), 2);
+        scenario.pillars.emplace_back(p[0], p[1]);
+      }
+    }
+    if (auto racks = hall->find("racks")) {
+      for (std::size_t i = 0; i < racks->size(); ++i) {
+        RackSpec rack;
+        rack.pose = read_pose2(racks->at(i));
+        scenario.racks.push_back(rack);
+      }
+    }
+  }
+
+  if (auto pallets = node.find("pallets")) {
+    for (std::size_t i = 0; i < pallets->size(); ++i) {
+      const ConfigNode p = pallets->at(i);
+      p.expect_only({"name", "type", "pose", "goods"});
+      PalletSpec pallet{.name = p.get<std::string>("name"), .type = read_pallet_type(p["type"]),
+                        .pose = read_pose2(p["pose"]), .where = p.where()};
+      scenario.pallets.push_back(pallet);
+      if (auto goods = p.find("goods")) {
+        goods->expect_only({"type", "rows", "columns", "pitch"});
+        const GoodsType type = read_goods_type((*goods)["type"]);
+        const int rows = goods->get<int>("rows");
+        const int columns = goods->get<int>("columns");
+        const double pitch = goods->get<double>("pitch");
+        const Eigen::Vector3d size = pallet_size(pallet.type);
+        const double r = goods_shape(type).radius_m;
+        if (rows < 1 || columns < 1) goods->fail("expected rows and columns >= 1");
+        if (pitch < 2.0 * r) (*goods)["pitch"].fail(fmt::format("{} m is less than the diameter {} m: goods inside each other", pitch, 2.0 * r));
+        if ((columns - 1) * pitch + 2.0 * r > size.x() || (rows - 1) * pitch + 2.0 * r > size.y()) {
+          goods->fail(fmt::format("{} x {} goods at pitch {} m do not fit on a {} x {} m pallet", rows, columns, pitch, size.x(), size.y()));
+        }
+        const double c = std::cos(pallet.pose.yaw), s = std::sin(pallet.pose.yaw);
+        for (int row = 0; row < rows; ++row) {
+          for (int col = 0; col < columns; ++col) {
+            const double px = (col - 0.5 * (columns - 1)) * pitch;
+            const double py = (row - 0.5 * (rows - 1)) * pitch;
+            GoodsSpec spec{.name = fmt::format("{}_{}_{:02d}", pallet.name, to_string(type), row * columns + col),
+                           .type = type,
+                           .p_world_bottom = {pallet.pose.x + c * px - s * py, pallet.pose.y + s * px + c * py, size.z()},
+                           .where = goods->where()};
+            scenario.goods.push_back(spec);
+          }
+        }
+      }
+    }
+  }
+
+  if (auto objects = node.find("objects")) {
+    for (std::size_t i = 0; i < objects->size(); ++i) {
+      const ConfigNode o = objects->at(i);
+      o.expect_only({"name", "type", "position"});
+      const auto p = read_fixed(o["position"], 3);
+      scenario.goods.push_back({.name = o.get_or<std::string>("name", fmt::format("object_{}", i)),
+                                .type = read_goods_type(o["type"]),
+                                .p_world_bottom = {p[0], p[1], p[2]},
+                                .where = o.where()});
+    }
+  }
+
+  if (auto camera = node.find("palm_camera")) {
+    camera->expect_only({"noise", "sigma_at_1m", "quantization_at_1m", "edge_dropout", "random_dropout"});
+    DepthNoiseSpec& noise = scenario.palm_camera_noise;
+    noise.enabled = camera->get_or<bool>("noise", noise.enabled);
+    noise.sigma_at_1m_m = camera->get_or<double>("sigma_at_1m", noise.sigma_at_1m_m);
+    noise.quantization_at_1m_m = camera->get_or<double>("quantization_at_1m", noise.quantization_at_1m_m);
+    noise.edge_dropout = camera->get_or<double>("edge_dropout", noise.edge_dropout);
+    noise.random_dropout = camera->get_or<double>("random_dropout", noise.random_dropout);
+  }
+
+  check_no_overlap(scenario);
+  return scenario;
+}
+
+Scenario load_scenario_file(const std::filesystem::path& file, const std::filesystem::path& root) {
+  return load_scenario(ConfigNode::load_file(file), root);
+}
+
+}  // namespace apple::sim

@@ -1,0 +1,122 @@
+// The palm depth camera (rendered, with structured-light noise) and the lidar (ray cast).
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "world_internal.hpp"
+
+namespace apple::sim {
+
+SimPalmCamera::SimPalmCamera(World::Impl& world) : world_(world) {
+  const double fovy = world.m->cam_fovy[world.palm_camera_cam] * std::numbers::pi / 180.0;
+  info_.width = 640;
+  info_.height = 480;
+  info_.fy = 0.5 * info_.height / std::tan(0.5 * fovy);
+  info_.fx = info_.fy;
+  info_.cx = 0.5 * info_.width;
+  info_.cy = 0.5 * info_.height;
+  info_.min_range_m = 0.3;
+  info_.max_range_m = 5.0;
+  world_.ensure_renderer();
+}
+
+// Structured-light model (Kinect/Xtion class): sigma_z = s z², quantization step q z², missing
+// pixels on depth discontinuities (the projector's shadow) and at random; nothing beyond the range.
+perception::DepthCameraStatus SimPalmCamera::capture(perception::DepthFrame& frame) {
+  const std::size_t w = info_.width, h = info_.height;
+  depth_m_.resize(w * h);
+  try {
+    world_.renderer->render(world_.m, world_.d, world_.palm_camera_cam, static_cast<int>(w), static_cast<int>(h),
+                            depth_m_, {});
+  } catch (const std::runtime_error&) {
+    return perception::DepthCameraStatus::kFailed;
+  }
+  const DepthNoiseSpec& noise = world_.scenario.palm_camera_noise;
+  auto& cloud = frame.cloud;
+  if (cloud.width != w || cloud.height != h || cloud.x.size() != w * h || !cloud.organized) {
+    cloud = perception::PointCloud::make_organized(static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h));
+  }
+  std::normal_distribution<float> gauss(0.0F, 1.0F);
+  std::uniform_real_distribution<float> uniform(0.0F, 1.0F);
+  constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+  constexpr float kEdgeJump_m = 0.05F;
+  const auto at = [&](std::size_t r, std::size_t c) { return depth_m_[r * w + c]; };
+  for (std::size_t row = 0; row < h; ++row) {
+    for (std::size_t col = 0; col < w; ++col) {
+      const std::size_t i = row * w + col;
+      float z = depth_m_[i];
+      bool missing = !(z >= info_.min_range_m && z <= info_.max_range_m);
+      if (!missing && noise.enabled) {
+        const bool edge = (col > 0 && std::abs(at(row, col - 1) - z) > kEdgeJump_m) ||
+                          (col + 1 < w && std::abs(at(row, col + 1) - z) > kEdgeJump_m) ||
+                          (row > 0 && std::abs(at(row - 1, col) - z) > kEdgeJump_m) ||
+                          (row + 1 < h && std::abs(at(row + 1, col) - z) > kEdgeJump_m);
+        const float u = uniform(world_.rng);
+        if ((edge && u < noise.edge_dropout) || u < noise.random_dropout) {
+          missing = true;
+        } else {
+          const float z2 = z * z;
+          z += static_cast<float>(noise.sigma_at_1m_m) * z2 * gauss(world_.rng);
+          const float step = static_cast<float>(noise.quantization_at_1m_m) * z2;
+          if (step > 0.0F) z = std::round(z / step) * step;
+        }
+      }
+      if (missing) {
+        cloud.x[i] = cloud.y[i] = cloud.z[i] = kNaN;
+        continue;
+      }
+      cloud.x[i] = static_cast<float>((static_cast<double>(col) + 0.5 - info_.cx) / info_.fx) * z;
+      cloud.y[i] = static_cast<float>((static_cast<double>(row) + 0.5 - info_.cy) / info_.fy) * z;
+      cloud.z[i] = z;
+    }
+  }
+  frame.stamp_s = world_.d->time;
+  frame.T_base_camera = world_.T_world_base().inverse() * world_.T_world_site(world_.palm_camera_site);
+  return perception::DepthCameraStatus::kOk;
+}
+
+SimLidar::SimLidar(World::Impl& world) : world_(world) {
+  // HDL-32E class: 32 beams from +10 to -30 degrees, 1 degree azimuth steps, 10 Hz.
+  info_.beams = 32;
+  info_.azimuth_steps = 360;
+  info_.rate_hz = 10.0;
+  info_.min_range_m = 0.5;
+  info_.max_range_m = 80.0;
+  for (std::uint32_t b = 0; b < info_.beams; ++b) {
+    info_.elevation_rad.push_back((10.0 - 40.0 * b / (info_.beams - 1)) * std::numbers::pi / 180.0);
+  }
+  for (std::uint32_t b = 0; b < info_.beams; ++b) {
+    const double el = info_.elevation_rad[b];
+    for (std::uint32_t a = 0; a < info_.azimuth_steps; ++a) {
+      const double az = 2.0 * std::numbers::pi * a / info_.azimuth_steps;
+      directions_lidar_.emplace_back(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+    }
+  }
+}
+
+// One mj_ray per beam and azimuth step (MuJoCo 2.2.2 has no mj_multiRay); the truck's own body is
+// excluded. The scan is instantaneous (no motion distortion over the revolution).
+localization::LidarStatus SimLidar::capture(localization::LidarScan& scan) {
+  const mjModel* m = world_.m;
+  const mjData* d = world_.d;
+  const Eigen::Isometry3d T_world_lidar = world_.T_world_site(world_.lidar_site);
+  scan.beams = info_.beams;
+  scan.azimuth_steps = info_.azimuth_steps;
+  scan.range_m.resize(directions_lidar_.size());
+  const Eigen::Vector3d p = T_world_lidar.translation();
+  const mjtNum origin[3] = {p.x(), p.y(), p.z()};
+  for (std::size_t i = 0; i < directions_lidar_.size(); ++i) {
+    const Eigen::Vector3d dir = T_world_lidar.linear() * directions_lidar_[i];
+    const mjtNum vec[3] = {dir.x(), dir.y(), dir.z()};
+    int geom = -1;
+    const double t = mj_ray(m, d, origin, vec, nullptr, 1, world_.truck_body, &geom);
+    scan.range_m[i] = (t >= info_.min_range_m && t <= info_.max_range_m) ? static_cast<float>(t)
+                                                                          : std::numeric_limits<float>::quiet_NaN();
+  }
+  scan.stamp_s = d->time;
+  scan.T_base_lidar = world_.T_world_base().inverse() * T_world_lidar;
+  return localization::LidarStatus::kOk;
+}
+
+}  // namespace apple::sim

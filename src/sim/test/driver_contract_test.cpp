@@ -1,0 +1,33 @@
+// sim::World's drivers pass the interface contracts of driver_contracts.hpp.
+
+#include <gtest/gtest.h>
+
+#include "apple/sim/world.hpp"
+#include "driver_contracts.hpp"
+#include "test_scenarios.hpp"
+
+namespace apple::sim {
+namespace {
+
+TEST(SimDrivers, ArmDriverContract) {
+  World world(testing::small_scenario());
+  apple::testing::check_arm_driver_contract(world.arm(), [&](double s) { world.step_for(s); });
+}
+
+TEST(SimDrivers, GripperDriverContract) {
+  World world(testing::small_scenario());
+  apple::testing::check_gripper_driver_contract(world.gripper(), [&](double s) { world.step_for(s); });
+}
+
+TEST(SimDrivers, DepthCameraContract) {
+  World world(testing::default_scenario());
+  apple::testing::check_depth_camera_contract(world.palm_camera(), [&](double s) { world.step_for(s); });
+}
+
+TEST(SimDrivers, LidarContract) {
+  World world(testing::default_scenario());
+  apple::testing::check_lidar_contract(world.lidar(), [&](double s) { world.step_for(s); });
+}
+
+}  // namespace
+}  // namespace apple::sim

@@ -1,0 +1,102 @@
+// Scenario loading: the default scenario's contents, and bad scenarios fail with file, line and key.
+
+#include "apple/sim/scenario.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "test_scenarios.hpp"
+
+namespace apple::sim {
+namespace {
+
+std::string error_of(const std::string& text) {
+  try {
+    (void)load_scenario(ConfigNode::parse(text, "bad.yaml"), testing::kRoot);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+const std::string kHead = "name: bad\nseed: 3\n";
+
+TEST(Scenario, DefaultHasTheTruckAndTwentyFourBottlesOnTheStoragePallet) {
+  const Scenario s = testing::default_scenario();
+  EXPECT_EQ(s.name, "default");
+  EXPECT_TRUE(s.half_pallet_on_forks);
+  ASSERT_EQ(s.pallets.size(), 1U);
+  EXPECT_EQ(s.pallets[0].type, PalletType::kEur);
+  ASSERT_EQ(s.goods.size(), 24U);
+  for (const GoodsSpec& g : s.goods) {
+    EXPECT_EQ(g.type, GoodsType::kBottle);
+    EXPECT_DOUBLE_EQ(g.p_world_bottom.z(), 0.144);  // standing on the EUR pallet's deck
+  }
+}
+
+TEST(Scenario, UnknownGoodsModelNamesKeyAndLine) {
+  const std::string e = error_of(kHead + testing::robot_block() + "objects:\n  - {type: keg, position: [1, 1, 0]}\n");
+  EXPECT_NE(e.find("bad.yaml:9"), std::string::npos) << e;
+  EXPECT_NE(e.find("objects[0].type"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown goods model 'keg'"), std::string::npos) << e;
+}
+
+TEST(Scenario, UnknownPalletModelNamesKeyAndLine) {
+  const std::string e = error_of(kHead + testing::robot_block() + "pallets:\n  - name: p\n    type: crate\n    pose: [2, 2, 0]\n");
+  EXPECT_NE(e.find("bad.yaml:10"), std::string::npos) << e;
+  EXPECT_NE(e.find("pallets[0].type"), std::string::npos) << e;
+}
+
+TEST(Scenario, MissingFileNamesKeyAndLine) {
+  std::string robot = testing::robot_block();
+  robot.replace(robot.find("apple_iiwa14_vf2.xml"), 20, "nowhere.xml");
+  const std::string e = error_of(kHead + robot);
+  EXPECT_NE(e.find("bad.yaml:5"), std::string::npos) << e;
+  EXPECT_NE(e.find("robot.mjcf"), std::string::npos) << e;
+  EXPECT_NE(e.find("does not exist"), std::string::npos) << e;
+}
+
+TEST(Scenario, InvalidYamlNamesLine) {
+  const std::string e = error_of(kHead + "robot: [unclosed\n");
+  EXPECT_NE(e.find("bad.yaml:"), std::string::npos) << e;
+  EXPECT_NE(e.find("invalid YAML"), std::string::npos) << e;
+}
+
+TEST(Scenario, UnknownKeyIsRejected) {
+  const std::string e = error_of(kHead + testing::robot_block() + "trucks: {}\n");
+  EXPECT_NE(e.find("trucks"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown key"), std::string::npos) << e;
+}
+
+TEST(Scenario, ObjectInsideAnotherNamesBothKeys) {
+  const std::string e = error_of(kHead + testing::robot_block() +
+                                 "objects:\n  - {type: can, position: [2, 2, 0]}\n  - {type: bottle, position: [2.03, 2, 0]}\n");
+  EXPECT_NE(e.find("bad.yaml:10"), std::string::npos) << e;
+  EXPECT_NE(e.find("objects[1]"), std::string::npos) << e;
+  EXPECT_NE(e.find("objects[0]"), std::string::npos) << e;
+  EXPECT_NE(e.find("is inside"), std::string::npos) << e;
+}
+
+TEST(Scenario, ObjectInsideAPalletIsRejected) {
+  const std::string e = error_of(kHead + testing::robot_block() +
+                                 "pallets:\n  - {name: p, type: eur, pose: [2, 2, 0]}\nobjects:\n  - {type: can, position: [2.1, 2, 0.05]}\n");
+  EXPECT_NE(e.find("objects[0]"), std::string::npos) << e;
+  EXPECT_NE(e.find("inside pallet 'p'"), std::string::npos) << e;
+}
+
+TEST(Scenario, GoodsPitchBelowTheDiameterIsRejected) {
+  const std::string e = error_of(kHead + testing::robot_block() +
+                                 "pallets:\n  - name: p\n    type: eur\n    pose: [2, 2, 0]\n    goods: {type: bottle, rows: 2, columns: 2, pitch: 0.05}\n");
+  EXPECT_NE(e.find("pallets[0].goods.pitch"), std::string::npos) << e;
+  EXPECT_NE(e.find("bad.yaml:12"), std::string::npos) << e;
+}
+
+TEST(Scenario, WrongNumberOfJointsNamesTheKey) {
+  const std::string e = error_of(kHead + testing::robot_block("[0, 0, 0]"));
+  EXPECT_NE(e.find("robot.initial_joint_positions"), std::string::npos) << e;
+  EXPECT_NE(e.find("expected 7 numbers, got 3"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace apple::sim

@@ -1,0 +1,107 @@
+// Palm depth camera and lidar: a known plane is recovered within the noise model, the rendered
+// depth agrees with the ray-cast reference, the lidar sees the hall walls where they are.
+
+#include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "../render_internal.hpp"
+#include "apple/sim/world.hpp"
+#include "test_scenarios.hpp"
+
+namespace apple::sim {
+namespace {
+
+// The arm stretched out horizontally (q = 0) then joint 6 at +pi/2 points the palm (and the camera)
+// straight down at the floor from about 0.5 m.
+Scenario floor_scenario(bool noise, std::uint64_t seed = 11) {
+  return testing::small_scenario(std::string("palm_camera: {noise: ") + (noise ? "true" : "false") + "}\n", seed,
+                                 "[0.0, 0.0, 0.0, 0.0, 0.0, 1.5707963267948966, 0.0]");
+}
+
+TEST(PalmCamera, RecoversTheFloorPlaneDistanceWithinTheNoiseModel) {
+  World world(floor_scenario(true));
+  perception::DepthFrame frame;
+  ASSERT_EQ(world.palm_camera().capture(frame), perception::DepthCameraStatus::kOk);
+  const auto info = world.palm_camera().info();
+  ASSERT_EQ(frame.cloud.width, info.width);
+  ASSERT_EQ(frame.cloud.height, info.height);
+  ASSERT_TRUE(frame.cloud.organized);
+  // The floor z = 0 in the world: each finite point, mapped to the world, lies on it within 4 sigma.
+  const Eigen::Isometry3d T_world_camera = world.T_world_base() * frame.T_base_camera;
+  const double camera_height = T_world_camera.translation().z();
+  ASSERT_GT(camera_height, 0.3);
+  const double sigma = world.scenario().palm_camera_noise.sigma_at_1m_m;
+  std::size_t finite = 0, on_plane = 0;
+  double sum = 0.0;
+  for (std::size_t i = 0; i < frame.cloud.size(); ++i) {
+    if (!frame.cloud.is_finite(i)) continue;
+    const Eigen::Vector3d p_world = T_world_camera * frame.cloud.point(i).cast<double>();
+    const double z = frame.cloud.z[i];
+    if (std::abs(p_world.z()) < 4.0 * sigma * z * z + 0.002) ++on_plane;
+    sum += p_world.z();
+    ++finite;
+  }
+  std::cout << "camera " << camera_height << " m above the floor, " << finite << " finite points\n";
+  // Fingers hide part of the view; what is left is floor.
+  EXPECT_GT(finite, frame.cloud.size() / 2);
+  EXPECT_GT(static_cast<double>(on_plane) / static_cast<double>(finite), 0.97);
+  EXPECT_NEAR(sum / static_cast<double>(finite), 0.0, 0.002);  // the mean: unbiased noise
+}
+
+TEST(PalmCamera, RenderedDepthEqualsTheRayCastReference) {
+  World world(testing::default_scenario());
+  const mjModel* m = world.model();
+  const int cam = mj_name2id(m, mjOBJ_CAMERA, "palm_camera");
+  constexpr int kW = 64, kH = 48;  // same field of view, fewer pixels for the slow reference
+  std::vector<float> rendered(kW * kH), reference(kW * kH);
+  OffscreenRenderer renderer(m);
+  renderer.render(m, world.data(), cam, kW, kH, rendered, {});
+  ray_cast_depth(m, world.data(), cam, kW, kH, reference);
+  int compared = 0, agree = 0;
+  for (int i = 0; i < kW * kH; ++i) {
+    if (!std::isfinite(reference[static_cast<std::size_t>(i)]) || reference[static_cast<std::size_t>(i)] > 10.0F) continue;
+    ++compared;
+    if (std::abs(rendered[static_cast<std::size_t>(i)] - reference[static_cast<std::size_t>(i)]) < 0.01F) ++agree;
+  }
+  ASSERT_GT(compared, kW * kH / 2);
+  // Pixels on silhouettes may differ (rasterization vs. the ray through the pixel centre).
+  EXPECT_GT(static_cast<double>(agree) / compared, 0.97);
+}
+
+TEST(PalmCamera, SameSeedSameCloud) {
+  World a(floor_scenario(true, 5)), b(floor_scenario(true, 5));
+  perception::DepthFrame fa, fb;
+  ASSERT_EQ(a.palm_camera().capture(fa), perception::DepthCameraStatus::kOk);
+  ASSERT_EQ(b.palm_camera().capture(fb), perception::DepthCameraStatus::kOk);
+  for (std::size_t i = 0; i < fa.cloud.size(); ++i) {
+    ASSERT_EQ(fa.cloud.is_finite(i), fb.cloud.is_finite(i)) << i;
+    if (fa.cloud.is_finite(i)) ASSERT_EQ(fa.cloud.z[i], fb.cloud.z[i]) << i;
+  }
+}
+
+TEST(Lidar, SeesTheHallWallsAtTheirDistance) {
+  World world(testing::small_scenario());  // 8 x 8 m hall, truck at the centre
+  localization::LidarScan scan;
+  ASSERT_EQ(world.lidar().capture(scan), localization::LidarStatus::kOk);
+  const auto info = world.lidar().info();
+  ASSERT_EQ(scan.range_m.size(), static_cast<std::size_t>(info.beams * info.azimuth_steps));
+  // The horizontal beam closest to 0 degrees elevation, azimuth 180 degrees (behind the truck,
+  // towards the wall at x = -4 m from the lidar at x = 1.7 m on the truck).
+  std::size_t level = 0;
+  for (std::size_t b = 0; b < info.beams; ++b) {
+    if (std::abs(info.elevation_rad[b]) < std::abs(info.elevation_rad[level])) level = b;
+  }
+  const float r = scan.range_m[level * info.azimuth_steps + info.azimuth_steps / 2];
+  const double expected = (4.0 + 1.7) / std::cos(info.elevation_rad[level]);
+  EXPECT_NEAR(r, expected, 0.01);
+  // The lowest beam hits the floor in front of the truck: range = height / sin(30 degrees).
+  const double height = scan.T_base_lidar.translation().z();
+  const float floor_hit = scan.range_m[(info.beams - 1) * info.azimuth_steps + info.azimuth_steps / 2];
+  EXPECT_NEAR(floor_hit, height / std::sin(30.0 * std::numbers::pi / 180.0), 0.01);
+}
+
+}  // namespace
+}  // namespace apple::sim

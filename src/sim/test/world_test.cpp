@@ -1,0 +1,133 @@
+// sim::World: MuJoCo's link poses equal robot::forward_kinematics, runs are deterministic, goods
+// stand still, and the arm controller tracks position and velocity commands.
+
+#include "apple/sim/world.hpp"
+
+#include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
+
+#include <random>
+
+#include "apple/robot/kinematics.hpp"
+#include "test_scenarios.hpp"
+
+namespace apple::sim {
+namespace {
+
+constexpr std::uint64_t kSeed = 20240605;
+
+// Sets the arm joints directly (no physics) and recomputes the poses.
+void set_arm(World& world, const robot::JointVector& q) {
+  const mjModel* m = world.model();
+  mjData* d = world.data();
+  for (int j = 0; j < 7; ++j) {
+    const std::string name = "iiwa_joint_" + std::to_string(j + 1);
+    d->qpos[m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, name.c_str())]] = q[j];
+  }
+  mj_kinematics(m, d);
+}
+
+TEST(World, LinkPosesEqualForwardKinematicsAtRandomConfigurations) {
+  const Scenario scenario = testing::small_scenario();
+  World world(scenario);
+  const robot::Model model = robot::Model::from_urdf_file(scenario.urdf);
+  robot::KinematicsData data(model);
+  std::mt19937_64 rng(kSeed);
+  std::cout << "seed " << kSeed << "\n";
+  const robot::JointVector lower = model.lower_limits(), upper = model.upper_limits();
+  int frames_checked = 0;
+  for (int sample = 0; sample < 50; ++sample) {
+    robot::JointVector q(7);
+    for (int j = 0; j < 7; ++j) q[j] = std::uniform_real_distribution<double>(lower[j], upper[j])(rng);
+    set_arm(world, q);
+    robot::forward_kinematics(model, q, data);
+    const Eigen::Isometry3d T_base_world = world.T_world_base().inverse();
+    for (int link = 0; link < model.num_links(); ++link) {
+      const std::string& name = model.link(link).name;
+      if (name == "truck_base") continue;
+      const bool is_body = mj_name2id(world.model(), mjOBJ_BODY, name.c_str()) >= 0;
+      const Eigen::Isometry3d T_base_link =
+          T_base_world * (is_body ? world.T_world_body(name) : world.T_world_site(name));
+      const Eigen::Isometry3d& expected = data.T_root_link[static_cast<std::size_t>(link)];
+      EXPECT_LT((T_base_link.translation() - expected.translation()).norm(), 1e-9) << name << " sample " << sample;
+      EXPECT_LT((T_base_link.linear() - expected.linear()).norm(), 1e-9) << name << " sample " << sample;
+      ++frames_checked;
+    }
+  }
+  EXPECT_EQ(frames_checked, 50 * (model.num_links() - 1));
+}
+
+TEST(World, PalmCameraMatchesTheOpticalFrameOfTheUrdf) {
+  // The MuJoCo camera looks along its -z with y up; the URDF optical frame along +z with y down.
+  World world(testing::small_scenario());
+  const mjModel* m = world.model();
+  const int cam = mj_name2id(m, mjOBJ_CAMERA, "palm_camera");
+  const mjData* d = world.data();
+  Eigen::Matrix3d R_world_mjcam;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) R_world_mjcam(r, c) = d->cam_xmat[9 * cam + 3 * r + c];
+  const Eigen::Matrix3d R_world_optical = world.T_world_site("palm_camera").linear();
+  EXPECT_LT((R_world_mjcam.col(2) + R_world_optical.col(2)).norm(), 1e-9);
+  EXPECT_LT((R_world_mjcam.col(1) + R_world_optical.col(1)).norm(), 1e-9);
+  EXPECT_LT((R_world_mjcam.col(0) - R_world_optical.col(0)).norm(), 1e-9);
+}
+
+TEST(World, SameSeedSameStateAfterManySteps) {
+  const Scenario scenario = testing::default_scenario();
+  World a(scenario), b(scenario);
+  robot::ArmCommand command{.mode = robot::ArmCommandMode::kVelocity, .q = {}, .qd = robot::JointVector::Constant(7, 0.3)};
+  ASSERT_EQ(a.arm().command(command), robot::ArmStatus::kOk);
+  ASSERT_EQ(b.arm().command(command), robot::ArmStatus::kOk);
+  a.step_for(0.5);
+  b.step_for(0.5);
+  const mjModel* m = a.model();
+  for (int i = 0; i < m->nq; ++i) ASSERT_EQ(a.data()->qpos[i], b.data()->qpos[i]) << "qpos " << i;
+  for (int i = 0; i < m->nv; ++i) ASSERT_EQ(a.data()->qvel[i], b.data()->qvel[i]) << "qvel " << i;
+}
+
+TEST(World, BottlesStandStillOnTheStoragePalletForTenSeconds) {
+  World world(testing::default_scenario());
+  const std::string bottle = world.scenario().goods.front().name;
+  const std::string last = world.scenario().goods.back().name;
+  const Eigen::Isometry3d T0 = world.T_world_body(bottle), T0_last = world.T_world_body(last);
+  world.step_for(10.0);
+  const Eigen::Isometry3d T1 = world.T_world_body(bottle), T1_last = world.T_world_body(last);
+  EXPECT_LT((T1.translation() - T0.translation()).norm(), 1e-3);
+  EXPECT_LT((T1_last.translation() - T0_last.translation()).norm(), 1e-3);
+  // Still upright: the axis within 0.01 rad of vertical.
+  EXPECT_GT(T1.linear().col(2).z(), std::cos(0.01));
+  const mjtNum* v = world.data()->qvel + world.model()->jnt_dofadr[world.model()->body_jntadr[world.body_id(bottle)]];
+  EXPECT_LT(Eigen::Vector3d(v[0], v[1], v[2]).norm(), 1e-3);
+}
+
+TEST(World, ArmHoldsAPositionCommandAgainstGravity) {
+  World world(testing::small_scenario());
+  robot::ArmState state;
+  ASSERT_EQ(world.arm().read(state), robot::ArmStatus::kOk);
+  robot::JointVector target = state.q;
+  target[1] += 0.3;
+  target[3] -= 0.2;
+  ASSERT_EQ(world.arm().command({.mode = robot::ArmCommandMode::kPosition, .q = target, .qd = {}}), robot::ArmStatus::kOk);
+  world.step_for(2.0);
+  ASSERT_EQ(world.arm().read(state), robot::ArmStatus::kOk);
+  EXPECT_LT((state.q - target).cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_LT(state.qd.cwiseAbs().maxCoeff(), 1e-2);
+}
+
+TEST(World, ArmFollowsAVelocityCommand) {
+  World world(testing::small_scenario());
+  robot::ArmState start, end;
+  ASSERT_EQ(world.arm().read(start), robot::ArmStatus::kOk);
+  robot::JointVector qd = robot::JointVector::Zero(7);
+  qd[0] = 0.5;
+  qd[6] = -1.0;
+  ASSERT_EQ(world.arm().command({.mode = robot::ArmCommandMode::kVelocity, .q = {}, .qd = qd}), robot::ArmStatus::kOk);
+  world.step_for(1.0);
+  ASSERT_EQ(world.arm().read(end), robot::ArmStatus::kOk);
+  EXPECT_NEAR(end.q[0] - start.q[0], 0.5, 0.02);
+  EXPECT_NEAR(end.q[6] - start.q[6], -1.0, 0.02);
+  EXPECT_NEAR(end.qd[0], 0.5, 0.01);
+}
+
+}  // namespace
+}  // namespace apple::sim
