@@ -1,0 +1,73 @@
+// solve() allocates nothing once its workspace is built: Eigen's runtime malloc check is armed
+// (this target compiles the solver with EIGEN_RUNTIME_NO_MALLOC), and a replaced global operator
+// new counts every other heap allocation.
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "apple/hqp/example_stacks.hpp"
+#include "apple/hqp/solver.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace apple::hqp {
+namespace {
+
+long allocations_during(const auto& body) {
+  const long before = g_allocations.load();
+  Eigen::internal::set_is_malloc_allowed(false);
+  body();
+  Eigen::internal::set_is_malloc_allowed(true);
+  return g_allocations.load() - before;
+}
+
+TEST(HqpSolveAllocation, NoHeapAllocationAfterTheWorkspaceIsBuilt) {
+  const Stack stacks[] = {make_stack_a(), make_stack_b(), make_grasp_like_stack(), make_stack_a(7)};
+  HqpWorkspace workspace(10, 30, 6);
+  for (const Stack& stack : stacks) {
+    for (const bool warm : {false, true, true}) {
+      int iterations = 0;
+      HqpStatus status = HqpStatus::bad_input;
+      const long count = allocations_during([&] {
+        const HqpResult& result = solve(stack, workspace, {.warm_start = warm});
+        status = result.status;
+        iterations = result.iterations;
+      });
+      EXPECT_EQ(status, HqpStatus::solved);
+      EXPECT_GT(iterations, 0);
+      EXPECT_EQ(count, 0);
+    }
+  }
+  // Bad input is reported without allocating either.
+  Stack bad = make_stack_b();
+  bad.levels[1].lb[0] = std::nan("");
+  const long count = allocations_during([&] { EXPECT_EQ(solve(bad, workspace).status, HqpStatus::bad_input); });
+  EXPECT_EQ(count, 0);
+}
+
+TEST(HqpSolveAllocation, TheCheckIsArmed) {
+  // Guards the test itself: an Eigen allocation while disallowed must be caught.
+  EXPECT_DEATH(
+      {
+        Eigen::internal::set_is_malloc_allowed(false);
+        Eigen::VectorXd v(100);
+        v.setZero();
+      },
+      "");
+}
+
+}  // namespace
+}  // namespace apple::hqp
