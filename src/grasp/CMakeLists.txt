@@ -1,0 +1,3 @@
+apple_add_library(grasp SOURCES interval.cpp DEPS apple::core apple::control)
+
+apple_add_test(grasp_interval_test SOURCES test/interval_test.cpp DEPS apple::grasp)
