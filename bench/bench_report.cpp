@@ -74,16 +74,16 @@ Report run_cases(const std::string& bench_name, const RunOptions& options) {
   return report;
 }
 
-nlohmann::json to_json(const Report& report) {
-  nlohmann::json cases = nlohmann::json::array();
+nlohmann::ordered_json to_json(const Report& report) {
+  nlohmann::ordered_json cases = nlohmann::ordered_json::array();
   for (const auto& c : report.cases) {
-    cases.push_back({{"case", c.case_name},
+    cases.push_back(nlohmann::ordered_json{{"case", c.case_name},
                      {"impl", c.impl},
                      {"median_ns", c.median_ns},
                      {"p90_ns", c.p90_ns},
                      {"n", c.n}});
   }
-  return {{"bench", report.bench}, {"machine", report.machine}, {"cases", cases}};
+  return nlohmann::ordered_json{{"bench", report.bench}, {"machine", report.machine}, {"cases", cases}};
 }
 
 std::string to_table(const Report& report) {

@@ -43,7 +43,7 @@ void add_case(const std::string& case_name, const std::string& impl, Function fu
 /// Runs every case added since the last run, then forgets them.
 [[nodiscard]] Report run_cases(const std::string& bench_name, const RunOptions& options);
 
-[[nodiscard]] nlohmann::json to_json(const Report& report);
+[[nodiscard]] nlohmann::ordered_json to_json(const Report& report);
 /// A table for people: case, impl, median, p90, and the ratio to the first impl of each case.
 [[nodiscard]] std::string to_table(const Report& report);
 

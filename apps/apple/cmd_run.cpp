@@ -9,6 +9,7 @@
 #include "apple/core/config.hpp"
 #include "apple/core/log.hpp"
 #include "apple/robot/kinematics.hpp"
+#include "apple/sim/scenario.hpp"
 #include "commands.hpp"
 #include "default_scenario.hpp"
 #include "exit_codes.hpp"
@@ -26,25 +27,16 @@ int run(const RunOptions& options) {
   const ConfigNode scenario = options.scenario.empty()
                                   ? ConfigNode::parse(default_scenario_yaml(), "<embedded scenarios/default.yaml>")
                                   : ConfigNode::load_file(options.scenario);
-  scenario.expect_only({"name", "seed", "robot"});
-  const ConfigNode robot_config = scenario["robot"];
-  robot_config.expect_only({"urdf", "initial_joint_positions"});
-
-  const std::filesystem::path urdf = std::filesystem::path(options.root) / robot_config.get<std::string>("urdf");
+  const sim::Scenario loaded = sim::load_scenario(scenario, options.root);  // validates the whole schema
+  const std::filesystem::path urdf = loaded.urdf;
   const robot::Model model = robot::Model::from_urdf_file(urdf);
-  const auto q0 = robot_config.get<std::vector<double>>("initial_joint_positions");
-  if (static_cast<int>(q0.size()) != model.dof()) {
-    robot_config["initial_joint_positions"].fail(
-        fmt::format("expected {} joint positions, got {}", model.dof(), q0.size()));
-  }
-  robot::JointVector q(model.dof());
-  for (int j = 0; j < model.dof(); ++j) q[j] = q0[static_cast<std::size_t>(j)];
+  const robot::JointVector q = loaded.initial_q;
 
   robot::KinematicsData data(model);
   robot::forward_kinematics(model, q, data);
   const auto& T_truck_palm = data.T_root_link[static_cast<std::size_t>(model.link_index("palm"))];
-  log->info("scenario '{}' (seed {}): robot '{}' with {} joints from {}", scenario.get<std::string>("name"),
-            scenario.get<int>("seed"), model.name(), model.dof(), urdf.string());
+  log->info("scenario '{}' (seed {}): robot '{}' with {} joints from {}", loaded.name,
+            loaded.seed, model.name(), model.dof(), urdf.string());
   log->info("palm at ({:.3f}, {:.3f}, {:.3f}) m in the truck frame", T_truck_palm.translation().x(),
             T_truck_palm.translation().y(), T_truck_palm.translation().z());
   log->warn("not built yet: the MuJoCo world, detection, the HQP grasp controller and the pick-and-place "

@@ -9,6 +9,13 @@ class App;
 namespace apple::cli {
 
 void add_run_command(CLI::App& app, int& exit_code);
+/// `apple hqp solve FILE`: solves a stack file (docs/hqp.md).
+void add_hqp_command(CLI::App& app, int& exit_code);
 void add_bench_command(CLI::App& app, int& exit_code);
+/// `apple sim SCENARIO --seconds T [--out DIR]`: steps a scenario, writes what the sensors saw.
+void add_sim_command(CLI::App& app, int& exit_code);
+void add_detect_command(CLI::App& app, int& exit_code);
+/// `apple eval detect`; `eval` is the `apple eval` parent command that main creates.
+void add_eval_detect_command(CLI::App& eval, int& exit_code);
 
 }  // namespace apple::cli

@@ -21,6 +21,12 @@ int main(int argc, char** argv) {
 
   int exit_code = apple::cli::kExitOk;
   apple::cli::add_run_command(app, exit_code);
+  apple::cli::add_hqp_command(app, exit_code);
+  apple::cli::add_detect_command(app, exit_code);
+  apple::cli::add_sim_command(app, exit_code);
+  auto* eval = app.add_subcommand("eval", "Measure a capability against ground truth");
+  eval->require_subcommand(1);
+  apple::cli::add_eval_detect_command(*eval, exit_code);
 #ifdef APPLE_HAS_BENCH
   apple::cli::add_bench_command(app, exit_code);
 #endif
@@ -34,7 +40,10 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    fmt::print(stderr, "apple: {}\n\n{}", e.what(), app.help());
+    // CLI11 reports an unknown first word as a missing subcommand; name the word instead.
+    const bool unknown_command = argc > 1 && argv[1][0] != '-' && app.get_subcommands().empty();
+    fmt::print(stderr, "apple: {}\n\n{}", unknown_command ? fmt::format("unknown command '{}'", argv[1]) : e.what(),
+               app.help());
     return apple::cli::kExitUsage;
   } catch (const apple::ConfigError& e) {
     fmt::print(stderr, "apple: bad configuration: {}\n", e.what());

@@ -1,0 +1,63 @@
+// apple bench sim: the default scenario's physics step (real-time factor = timestep / time per
+// step), one palm depth frame (offscreen render + noise, and the mj_ray reference), one lidar scan.
+
+#include <benchmark/benchmark.h>
+#include <mujoco/mujoco.h>
+
+#include <string>
+#include <vector>
+
+#include "apple/sim/world.hpp"
+#include "bench_report.hpp"
+
+namespace apple::bench {
+namespace {
+
+std::shared_ptr<sim::World> default_world() {
+  const std::string root = APPLE_SOURCE_ROOT;
+  return std::make_shared<sim::World>(sim::load_scenario_file(root + "/scenarios/default.yaml", root));
+}
+
+}  // namespace
+
+void add_sim_cases() {
+  auto world = default_world();
+  world->step_for(0.2);  // goods settled
+  add_case("physics_step_1ms", "apple", [world](benchmark::State& state) {
+    for (auto _ : state) world->step();
+  });
+  add_case("palm_depth_frame", "apple", [world](benchmark::State& state) {
+    perception::DepthFrame frame;
+    for (auto _ : state) {
+      benchmark::DoNotOptimize(world->palm_camera().capture(frame));
+    }
+  });
+  // The reference: the same 640 x 480 depth image by one mj_ray per pixel (no noise).
+  add_case("palm_depth_frame", "mj_ray", [world](benchmark::State& state) {
+    const mjModel* m = world->model();
+    const int cam = mj_name2id(m, mjOBJ_CAMERA, "palm_camera");
+    const mjtNum* p = world->data()->cam_xpos + 3 * cam;
+    const mjtNum* R = world->data()->cam_xmat + 9 * cam;
+    const double fy = 240.0 / std::tan(0.5 * m->cam_fovy[cam] * 3.14159265358979323846 / 180.0);
+    std::vector<float> depth(640 * 480);
+    for (auto _ : state) {
+      for (int row = 0; row < 480; ++row) {
+        for (int col = 0; col < 640; ++col) {
+          const mjtNum c[3] = {(col + 0.5 - 320.0) / fy, -(row + 0.5 - 240.0) / fy, -1.0};
+          const mjtNum dir[3] = {R[0] * c[0] + R[1] * c[1] + R[2] * c[2], R[3] * c[0] + R[4] * c[1] + R[5] * c[2],
+                                 R[6] * c[0] + R[7] * c[1] + R[8] * c[2]};
+          int geom = -1;
+          depth[static_cast<std::size_t>(row * 640 + col)] =
+              static_cast<float>(mj_ray(m, world->data(), p, dir, nullptr, 1, m->cam_bodyid[cam], &geom));
+        }
+      }
+      benchmark::DoNotOptimize(depth.data());
+    }
+  });
+  add_case("lidar_scan_32x360", "apple", [world](benchmark::State& state) {
+    localization::LidarScan scan;
+    for (auto _ : state) benchmark::DoNotOptimize(world->lidar().capture(scan));
+  });
+}
+
+}  // namespace apple::bench
