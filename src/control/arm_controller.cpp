@@ -143,6 +143,27 @@ const ArmTickResult& ArmController::tick(const robot::JointVector& q) {
   return result_;
 }
 
+hqp::StackFile ArmController::stack_file() const {
+  hqp::StackFile file{.stack = stack_, .variable_names = {}, .level_names = {}, .row_names = {}};
+  for (int j = 0; j < model_.dof(); ++j) file.variable_names.push_back(model_.joint_name(j));
+  file.level_names.resize(stack_.levels.size());
+  file.row_names.resize(stack_.levels.size());
+  for (std::size_t p = 0; p < stack_.levels.size(); ++p) {
+    file.row_names[p].resize(static_cast<std::size_t>(stack_.levels[p].rows()));
+  }
+  for (const auto& e : entries_) {
+    const auto p = static_cast<std::size_t>(e.stack_level);
+    file.level_names[p] = "priority " + std::to_string(e.level);
+    const int general_rows = stack_.levels[p].general_rows();
+    const int first = e.task ? e.offset : general_rows + e.offset;
+    const int rows = e.task ? e.task->rows() : model_.dof();
+    for (int r = 0; r < rows; ++r) {
+      file.row_names[p][static_cast<std::size_t>(first + r)] = name(TaskId{e.id}) + "[" + std::to_string(r) + "]";
+    }
+  }
+  return file;
+}
+
 TaskId ArmController::find_bad_task(const hqp::BadInput& bad) const {
   if (bad.level < 0) return {};
   const int general_rows = stack_.levels[static_cast<std::size_t>(bad.level)].general_rows();

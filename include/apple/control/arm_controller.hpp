@@ -12,6 +12,7 @@
 
 #include "apple/control/task.hpp"
 #include "apple/hqp/solver.hpp"
+#include "apple/hqp/stack_io.hpp"
 
 namespace apple::control {
 
@@ -65,6 +66,10 @@ class ArmController {
   [[nodiscard]] const hqp::Stack& stack() const { return stack_; }
   [[nodiscard]] const robot::KinematicsData& kinematics() const { return data_; }
   [[nodiscard]] int levels() const { return static_cast<int>(stack_.levels.size()); }
+  /// The last tick's stack with its variables named after the joints, its levels by their user
+  /// priority and every row by its task ("point inside cylinder[0]"), for hqp::write_stack_file:
+  /// a misbehaving tick replays offline with `apple hqp solve FILE`. Allocates.
+  [[nodiscard]] hqp::StackFile stack_file() const;
   /// Name of a task, for messages.
   [[nodiscard]] std::string name(TaskId id) const;
 

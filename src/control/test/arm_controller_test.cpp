@@ -93,5 +93,24 @@ TEST_F(Controller, ANanTargetIsReportedWithItsTask) {
   EXPECT_TRUE(result.qdot.isZero());
 }
 
+TEST_F(Controller, DumpedStackReplaysToTheSameSolution) {
+  ArmController controller(model);
+  controller.add(std::make_unique<JointPositionLimits>(), 0);
+  controller.add(std::make_unique<JointVelocityLimits>(), 0);
+  controller.add(std::make_unique<PointPosition>(LinkPoint{palm}, palm_position(q_home) + Eigen::Vector3d(0.2, 0, 0)), 3);
+  controller.add(std::make_unique<Posture>(q_home), 9);
+  const robot::JointVector qdot = controller.tick(q_home).qdot;
+
+  const hqp::StackFile replayed = hqp::parse_stack_json(hqp::to_stack_json(controller.stack_file()));
+  EXPECT_EQ(replayed.variable_names[3], "iiwa_joint_4");
+  EXPECT_EQ(replayed.level_names[1], "priority 3");
+  EXPECT_EQ(replayed.row_names[1][2], "point position[2]");
+  EXPECT_EQ(replayed.row_names[0][7], "joint velocity limits[0]");  // bounds follow general rows
+  hqp::HqpWorkspace workspace(7, 20, 3);
+  const hqp::HqpResult& result = hqp::solve(replayed.stack, workspace);
+  ASSERT_EQ(result.status, hqp::HqpStatus::solved);
+  for (int j = 0; j < 7; ++j) EXPECT_NEAR(result.x[static_cast<std::size_t>(j)], qdot[j], 1e-12);
+}
+
 }  // namespace
 }  // namespace apple::control
