@@ -11,8 +11,8 @@ for arg in "$@"; do
   esac
 done
 for preset in "${presets[@]}"; do
-  echo "== $preset: build"
+  echo "== $preset: build (at ${SECONDS} s)"
   scripts/build.sh "$preset"
-  echo "== $preset: test"
+  echo "== $preset: test (at ${SECONDS} s)"
   ctest --preset "$preset" -j"$(nproc)"
 done
