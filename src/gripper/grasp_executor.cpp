@@ -58,6 +58,7 @@ GraspExecutor::GraspExecutor(const GraspExecutorConfig& config) : config_(config
   require(c.closing_current_mA < c.protect_threshold_mA && c.holding_current_mA < c.protect_threshold_mA &&
               c.pull_in_current_mA < c.protect_threshold_mA && c.opening_current_mA < c.protect_threshold_mA,
           "every commanded current must be below UT");
+  require(c.contact_blanking_s >= 0.0, "contact_blanking_s must not be negative");
   require(c.stall_samples >= 1 && c.stall_period_s > 0.0, "stall detection needs stall_samples >= 1 and stall_period_s > 0");
   require(c.nothing_inside_rad > c.open_rad, "nothing_inside_rad must exceed open_rad");
   out_.command = relaxed();
@@ -153,7 +154,7 @@ const GraspTick& GraspExecutor::tick(double now_s, const GripperState& state) {
     case GraspPhase::kClosing: {
       command = {.mode = OpeningMode::kPosition, .opening_current_mA = c.closing_current_mA,
                  .opening_rad = GripperLimits{}.opening_max_rad, .belt_velocity_mm_s = {}};
-      const bool contact = state.opening_current_mA >= c.contact_threshold_mA;
+      const bool contact = elapsed >= c.contact_blanking_s && state.opening_current_mA >= c.contact_threshold_mA;
       const bool stalled = angle_stalled(now_s, state);
       if (contact || stalled) {
         if (state.opening_rad >= c.nothing_inside_rad) {

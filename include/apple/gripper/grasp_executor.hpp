@@ -18,27 +18,32 @@
 
 namespace apple::gripper {
 
+/// Defaults are the authors' smart-grasp sequence (shared/FACTS.md) with currents calibrated on the
+/// simulated Velvet Fingers 2 (docs/simulation.md: its motor draws its set-point only when blocked,
+/// and the distal phalanges wrap above about 440 mA). The demo's own set-points (contact 20, final
+/// 35) are in firmware units nobody published.
 struct GraspExecutorConfig {
-  // Closing at low current until fingertip contact (shared/FACTS.md "smart grasp").
-  double closing_current_mA = 200.0;      // ASSUMED scale: the demo's set-point 20 as 10 mA units
-  double contact_threshold_mA = 150.0;    // LT
+  // Closing at low current until fingertip contact.
+  double closing_current_mA = 300.0;      // current cap of the closing move
+  double contact_threshold_mA = 250.0;    // LT: a blocked finger draws the cap, a free one far less
+  double contact_blanking_s = 0.1;        // LT is ignored this long after closing starts (inrush)
   double stall_delta_rad = 0.01;          // angle change below this over `stall_samples` samples...
   int stall_samples = 3;                  // ...of `stall_period_s` each means the fingers stopped
   double stall_period_s = 0.2;
   double nothing_inside_rad = 1.5;        // closed this far: nothing between the fingers
   // Pull-in: belts inwards while the gripper keeps closing compliantly.
-  double pull_in_current_mA = 300.0;      // closing current while pulling in
-  double stop_closing_threshold_mA = 400.0;  // MT: above it the closing stops (position held)...
-  double resume_closing_threshold_mA = 250.0;  // ...below it the closing resumes (the band of Fig. 5)
+  double pull_in_current_mA = 700.0;      // closing current while pulling in (wraps the distal)
+  double stop_closing_threshold_mA = 900.0;    // MT: above it the closing stops (position held)...
+  double resume_closing_threshold_mA = 600.0;  // ...below it the closing resumes (the band of Fig. 5)
   double belt_speed_mm_s = 60.0;
   double max_belt_travel_mm = 90.0;
   double belt_stall_mm_s = 5.0;           // belts slower than this for `stall_period_s`: stalled
   double wrapped_rad = 0.2;               // both distal phalanges beyond this: enveloping grasp
   // Holding.
-  double holding_current_mA = 350.0;      // ASSUMED scale: the demo's final set-point 35
+  double holding_current_mA = 1200.0;     // final current: keeps a 0.85 kg bottle at full arm speed
   double deflected_rad = 0.02;            // success needs a phalanx deflected beyond this
   // Protection and time-outs.
-  double protect_threshold_mA = 1200.0;   // UT, below the motor's 1500 mA cap
+  double protect_threshold_mA = 1450.0;   // UT, below the motor's 1500 mA cap
   double opening_current_mA = 400.0;      // current cap of the opening (position) moves
   double open_rad = 0.05;                 // considered open below this
   double closing_timeout_s = 4.0;

@@ -113,12 +113,12 @@ TEST(GraspExecutor, StopsClosingAtMidThresholdAndResumesBelowTheBand) {
   executor.grasp();
   const double t = run(executor, 0.0, 1.0, object);
   ASSERT_EQ(executor.phase(), GraspPhase::kPullIn);
-  GraspTick tick = executor.tick(t, at(0.9, 450.0, 0.05, 5.0));  // above MT: hold the position
+  GraspTick tick = executor.tick(t, at(0.9, 950.0, 0.05, 5.0));  // above MT: hold the position
   EXPECT_EQ(tick.command.mode, OpeningMode::kPosition);
   EXPECT_NEAR(tick.command.opening_rad, 0.9, 1e-12);
-  tick = executor.tick(t + kDt, at(0.9, 300.0, 0.05, 5.1));  // inside the band: still held
+  tick = executor.tick(t + kDt, at(0.9, 700.0, 0.05, 5.1));  // inside the band: still held
   EXPECT_EQ(tick.command.mode, OpeningMode::kPosition);
-  tick = executor.tick(t + 2 * kDt, at(0.9, 200.0, 0.05, 5.2));  // below the band: close again
+  tick = executor.tick(t + 2 * kDt, at(0.9, 500.0, 0.05, 5.2));  // below the band: close again
   EXPECT_EQ(tick.command.mode, OpeningMode::kCurrent);
   EXPECT_DOUBLE_EQ(tick.command.opening_current_mA, executor.config().pull_in_current_mA);
 }
@@ -132,6 +132,19 @@ TEST(GraspExecutor, NothingInsideWhenTheFingersCloseFully) {
   EXPECT_EQ(last.phase, GraspPhase::kFailed);
   EXPECT_EQ(last.failure, GraspFailure::kNothingInside);
   EXPECT_DOUBLE_EQ(last.command.opening_current_mA, 0.0);
+}
+
+TEST(GraspExecutor, InrushCurrentIsNotContact) {
+  GraspExecutor executor;
+  ObjectTrace object;
+  executor.grasp();
+  // The motor draws its full current for the first 50 ms of the move, then runs free.
+  (void)run(executor, 0.0, 0.3, [&](double t, const GripperCommand& command) {
+    GripperState s = object(t, command);
+    if (t < 0.05) s.opening_current_mA = command.opening_current_mA;
+    return s;
+  });
+  EXPECT_EQ(executor.phase(), GraspPhase::kClosing);
 }
 
 TEST(GraspExecutor, StallWithoutCurrentRiseCountsAsContact) {
@@ -162,7 +175,7 @@ TEST(GraspExecutor, OverCurrentAlwaysLeadsToTheSafeState) {
     double t = run(executor, 0.0, when, object);
     const GraspPhase before = executor.phase();
     GripperState spike = object(t, {});
-    spike.opening_current_mA = 1300.0;
+    spike.opening_current_mA = 1500.0;
     const GraspTick& tick = executor.tick(t, spike);
     EXPECT_EQ(tick.phase, GraspPhase::kFailed) << "from " << to_string(before);
     EXPECT_EQ(tick.failure, GraspFailure::kOverCurrent);
@@ -181,7 +194,7 @@ TEST(GraspExecutor, SlipWhileHoldingIsReported) {
   executor.grasp();
   const double t = run(executor, 0.0, 3.0, object);
   ASSERT_EQ(executor.phase(), GraspPhase::kHolding);
-  const GraspTick& tick = executor.tick(t, at(1.56, 350.0));
+  const GraspTick& tick = executor.tick(t, at(1.56, 1200.0));
   EXPECT_EQ(tick.failure, GraspFailure::kSlipped);
 }
 
