@@ -1,4 +1,5 @@
 // apple detect CLOUD.pcd: Algorithm 1 on one depth cloud.
+// apple detect-pallet CLOUD.pcd: a pallet front seen from the truck (type, pose, fork pockets).
 // apple eval detect: the detector's accuracy on generated scenes with ground truth.
 
 #include <CLI/CLI.hpp>
@@ -7,12 +8,14 @@
 
 #include <chrono>
 #include <cmath>
+#include <numbers>
 #include <string>
 
 #include "apple/core/config.hpp"
 #include "apple/core/se3.hpp"
 #include "apple/perception/detector.hpp"
 #include "apple/perception/evaluation.hpp"
+#include "apple/perception/pallet_detector.hpp"
 #include "apple/perception/pcd_io.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"
@@ -100,6 +103,63 @@ void add_detect_command(CLI::App& app, int& exit_code) {
       }
     }
     exit_code = result.status == perception::DetectionStatus::kFound ? kExitOk : kExitNotFound;
+  });
+}
+
+void add_detect_pallet_command(CLI::App& app, int& exit_code) {
+  auto* cmd = app.add_subcommand("detect-pallet", "Find a EUR or half pallet front in a PCD cloud from the truck");
+  auto* cloud_path = cmd->add_option("cloud", "PCD file (organized or not)")->required()->check(CLI::ExistingFile);
+  auto* pose = cmd->add_option("--T-world-camera", "Sensor pose \"x y z qx qy qz qw\" (world z up, floor at "
+                                                   "z = 0); without it the cloud is taken to be in the world frame");
+  auto* json = cmd->add_flag("--json")->description("Print one JSON object instead of text");
+  cmd->callback([&exit_code, cloud_path, pose, json] {
+    const Eigen::Isometry3d T_world_camera = pose->count() > 0
+                                                 ? parse_pose_xyz_quat(pose->as<std::string>())
+                                                 : Eigen::Isometry3d::Identity();
+    const auto cloud = perception::read_pcd(cloud_path->as<std::string>());
+    const auto r = perception::detect_pallet(cloud, T_world_camera);
+    const bool found = r.status == perception::PalletStatus::kFound;
+    if (json->count() > 0) {
+      nlohmann::json out{{"status", perception::to_string(r.status)}, {"valid_points", r.valid_points},
+                         {"invalid_points", r.invalid_points}, {"band_points", r.band_points},
+                         {"face_attempts", r.face_attempts}};
+      if (r.status != perception::PalletStatus::kEmptyCloud && r.status != perception::PalletStatus::kNoFloor) {
+        out["floor"] = {{"normal", to_json(r.floor.normal)}, {"offset_m", r.floor.offset}};
+      }
+      if (found) {
+        out["type"] = perception::to_string(r.type);
+        out["pose"] = {{"x", r.pose.x}, {"y", r.pose.y}, {"yaw", r.pose.yaw}};
+        out["center_xy"] = {r.center_xy.x(), r.center_xy.y()};
+        out["face_width_m"] = r.face_width;
+        out["pocket_top_m"] = r.pocket_top;
+        out["face_inliers"] = r.face_inliers;
+        nlohmann::json pockets = nlohmann::json::array();
+        for (const auto& p : r.pockets) pockets.push_back({{"center", to_json(p.center)}, {"width_m", p.width}});
+        out["pockets"] = pockets;
+      }
+      nlohmann::json rejected = nlohmann::json::array();
+      for (const auto& f : r.rejected) {
+        rejected.push_back({{"reason", perception::to_string(f.reason)}, {"width_m", f.width},
+                            {"inliers", f.inliers}, {"pockets", f.pockets}});
+      }
+      out["rejected"] = rejected;
+      fmt::print("{}\n", out.dump(2));
+    } else {
+      fmt::print("{}: {} of {} points valid, {}", cloud_path->as<std::string>(), r.valid_points, cloud.size(),
+                 perception::to_string(r.status));
+      if (found) {
+        fmt::print(": {} at ({:.3f}, {:.3f}) m, yaw {:.2f} deg, face {:.3f} m wide, centre ({:.3f}, {:.3f}) m\n",
+                   perception::to_string(r.type), r.pose.x, r.pose.y, r.pose.yaw * 180.0 / std::numbers::pi, r.face_width,
+                   r.center_xy.x(), r.center_xy.y());
+        for (const auto& p : r.pockets) {
+          fmt::print("  pocket at ({:.3f}, {:.3f}, {:.3f}) m, {:.0f} mm wide\n", p.center.x(), p.center.y(),
+                     p.center.z(), 1e3 * p.width);
+        }
+      } else {
+        fmt::print(" ({} face(s) rejected)\n", r.rejected.size());
+      }
+    }
+    exit_code = found ? kExitOk : kExitNotFound;
   });
 }
 

@@ -15,6 +15,8 @@ void add_bench_command(CLI::App& app, int& exit_code);
 /// `apple sim SCENARIO --seconds T [--out DIR]`: steps a scenario, writes what the sensors saw.
 void add_sim_command(CLI::App& app, int& exit_code);
 void add_detect_command(CLI::App& app, int& exit_code);
+/// `apple detect-pallet CLOUD.pcd [--T-world-camera POSE] [--json]` (docs/perception.md).
+void add_detect_pallet_command(CLI::App& app, int& exit_code);
 /// `apple eval detect`; `eval` is the `apple eval` parent command that main creates.
 void add_eval_detect_command(CLI::App& eval, int& exit_code);
 

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   apple::cli::add_run_command(app, exit_code);
   apple::cli::add_hqp_command(app, exit_code);
   apple::cli::add_detect_command(app, exit_code);
+  apple::cli::add_detect_pallet_command(app, exit_code);
   apple::cli::add_sim_command(app, exit_code);
   auto* eval = app.add_subcommand("eval", "Measure a capability against ground truth");
   eval->require_subcommand(1);

@@ -1,6 +1,6 @@
 apple_add_library(perception
   SOURCES cloud.cpp lzf.cpp pcd_io.cpp geometry2d.cpp clustering.cpp detector.cpp synthetic.cpp
-          evaluation.cpp
+          evaluation.cpp pallet_detector.cpp pallet_scene.cpp
   DEPS apple::core)
 
 apple_add_test(perception_cloud_test SOURCES test/cloud_test.cpp DEPS apple::perception)
@@ -9,6 +9,7 @@ apple_add_test(perception_geometry2d_test SOURCES test/geometry2d_test.cpp DEPS 
 apple_add_test(perception_clustering_test SOURCES test/clustering_test.cpp DEPS apple::perception)
 apple_add_test(perception_detector_test SOURCES test/detector_test.cpp DEPS apple::perception)
 apple_add_test(perception_synthetic_test SOURCES test/synthetic_test.cpp DEPS apple::perception)
+apple_add_test(perception_pallet_detector_test SOURCES test/pallet_detector_test.cpp DEPS apple::perception)
 
 if(TARGET perception_pcd_io_test)
   # The LZF codec is internal; its test reaches it through the source directory.

@@ -1,0 +1,260 @@
+#pragma once
+// Pallet detection for the truck: from one depth cloud of a pallet front (a forward-looking camera
+// or lidar on the truck), the pallet's type, its pose (x, y, yaw) on the floor and its two fork
+// pockets.
+//
+//   cloud (sensor frame) --T_world_camera--> world points (z up)
+//     -> floor: the support-plane RANSAC of detector.hpp with the plane near z = 0; heights above it
+//     -> band: points between band_min and band_max above the floor (the pallet is 0.13-0.144 m)
+//     -> face: seeded, bounded RANSAC for a vertical plane (two points and the floor normal) that
+//        faces the sensor, least-squares refined in the floor plane; its longest contiguous run of
+//        points along the face is the face extent
+//     -> size check: the extent must be as wide as a known pallet face (1.2, 0.8 or 0.6 m)
+//     -> pockets: a 1D occupancy profile along the face at pocket height (pocket_band): blocks are
+//        in the plane, pockets are gaps (no return, or points set back behind the face); exactly
+//        two gaps of the model's pocket width at the model's positions, and the deck underside at
+//        the model's pocket height, or the face is rejected
+// A rejected face's inliers are removed and the search repeats (max_face_attempts), so a wall or a
+// box in the band does not hide the pallet. `detect_pallet` is the one-call helper; the stages
+// are public for tests and tuning. See docs/perception.md ("Pallet detection") for the math and
+// the measured accuracy.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+#include "apple/core/geometry.hpp"
+#include "apple/perception/cloud.hpp"
+#include "apple/perception/detector.hpp"
+
+namespace apple::perception {
+
+/// A block pallet: a top deck on three transverse boards on 3 x 3 blocks on three bottom boards,
+/// all boards `board` thick. Pallet frame: x along `length`, y along `width`, z up, origin at the
+/// centre of the footprint on the floor.
+struct PalletGeometry {
+  double length = 1.2;  // m, along x
+  double width = 0.8;   // m, along y
+  double height = 0.144;  // m, floor to top of the deck
+  double board = 0.022;   // m, board thickness (bottom boards, transverse boards, deck)
+  std::array<double, 3> block_x{0.145, 0.145, 0.145};  // m, block sizes along x (outer, middle, outer)
+  std::array<double, 3> block_y{0.100, 0.145, 0.100};  // m, block sizes along y
+  bool bottom_boards_along_x = true;  // else along y; the transverse boards run the other way
+};
+
+/// EUR pallet (EPAL 1): 1200 x 800 x 144 mm, blocks 145 mm along the long side and 100/145/100 mm
+/// along the short side: fork pockets 382.5 mm (long side, 22-122 mm high) and 227.5 mm (short
+/// side, 0-100 mm high).
+[[nodiscard]] PalletGeometry eur_pallet();
+/// EUR half pallet, 800 x 600 mm, 130 mm high as in the authors' model (../shared/FACTS.md). The
+/// block layout is *assumed* (nobody published it): a EUR pallet cut across its long side, so the
+/// 800 side is the EUR short side (blocks 100/145/100 mm, pockets 227.5 mm, 0-86 mm high) and the
+/// 600 side has 100 mm blocks (pockets 150 mm, 22-108 mm high).
+[[nodiscard]] PalletGeometry half_pallet();
+
+/// Which pallet face the sensor sees.
+enum class PalletType : std::uint8_t {
+  kEurLongSide,    ///< 1200 mm face of a EUR pallet (the pallet extends 0.8 m behind it)
+  kEurShortSide,   ///< 800 mm face of a EUR pallet (1.2 m deep)
+  kHalfLongSide,   ///< 800 mm face of a half pallet (0.6 m deep); told from kEurShortSide by the
+                   ///< pocket height (86 vs 100 mm)
+  kHalfShortSide,  ///< 600 mm face of a half pallet (0.8 m deep)
+};
+[[nodiscard]] std::string_view to_string(PalletType type);
+
+/// What a pallet face looks like from the front, in face coordinates: u along the face (0 at the
+/// centre), h above the floor.
+struct PalletFaceModel {
+  PalletType type = PalletType::kEurLongSide;
+  double width = 0.0;         // m, face width
+  double depth = 0.0;         // m, how far the pallet extends behind the face
+  double height = 0.0;        // m
+  double pocket_width = 0.0;  // m, each of the two pockets
+  double pocket_offset = 0.0; // m, |u| of each pocket centre
+  double pocket_bottom = 0.0, pocket_top = 0.0;  // m above the floor
+};
+
+/// The face of `geometry` whose normal is the pallet's y axis (`long_side`: the face spans x) or
+/// its x axis.
+[[nodiscard]] PalletFaceModel face_model(const PalletGeometry& geometry, PalletType type, bool long_side);
+/// The four faces of eur_pallet() and half_pallet(), in PalletType order.
+[[nodiscard]] std::array<PalletFaceModel, 4> known_pallet_faces(const PalletGeometry& eur,
+                                                                const PalletGeometry& half);
+
+struct PalletDetectorConfig {
+  PalletGeometry eur = eur_pallet();
+  PalletGeometry half = half_pallet();
+
+  // Floor (the support-plane search of detector.hpp with h_pallet = 0).
+  double floor_tolerance = 0.08;   // m, accepted |floor height| in the world frame (a pallet top
+                                   // at 0.13 m must not pass)
+  double floor_alpha = 0.1745;     // rad, largest floor-normal angle from world z
+  double floor_threshold = 0.02;   // m
+  std::size_t min_floor_inliers = 1000;
+
+  // Band and face.
+  double band_min = 0.025;         // m above the floor; lower points are floor noise
+  double max_range = 5.0;          // m from the sensor; farther band points are ignored (the
+                                   // far floor's depth noise reaches into the band)
+  double band_max = 0.15;          // m; higher points are the load (set back from the face by
+                                   // a few cm: it would bias the face) or the background
+  // Face inlier distance t(r) = face_threshold + face_threshold_per_m2 * r^2 at range r: 3 sigma
+  // of the structured-light model with quantization (set the r^2 term to 0 for a lidar). Blocks
+  // seen through a pocket are >= 0.3 m behind the face.
+  double face_threshold = 0.02;           // m
+  double face_threshold_per_m2 = 0.0065;  // 1/m
+  double max_view_angle = 0.785;   // rad (45 deg), largest angle between the face normal and the
+                                   // line of sight: the side face of a pallet yawed by <= 30 deg
+                                   // is not taken for its front
+  int ransac_iterations = 300;     // hypotheses per attempt (MSAC scored)
+  int refit_iterations = 5;        // Tukey-reweighted least-squares refits of the best one
+  int ransac_score_points = 800;   // random band points that score each hypothesis
+  int sample_window_px = 60;       // organized clouds: the 2nd sample within this many columns
+  int max_face_attempts = 8;       // face searches, each removing the last rejected face's inliers
+  std::size_t min_face_inliers = 150;
+  std::uint64_t seed = 1;
+
+  // Face extent and pockets.
+  double bin = 0.01;               // m, bin width of the profiles along the face
+  double max_gap = 0.04;           // m, a gap in the face's point profile that ends a segment
+  double width_tolerance = 0.06;   // m, |measured - model| face width
+  double pocket_band_min = 0.04, pocket_band_max = 0.075;  // m above the floor: inside every
+                                   // known pocket (lowest top 86 mm, highest bottom 22 mm), above
+                                   // the bottom board's top face seen through a pocket
+  double block_fill = 0.25;        // a bin at pocket height is a block when it holds at least this
+                                   // share of the 90th-percentile bin count ...
+  double min_block_share = 0.5;    // ... and at least this share of its points are in the face
+                                   // (the rest are set back: seen through a pocket)
+  double max_setback = 1.3;        // m, behind the face: points farther back are the background
+  double min_block_width = 0.05;   // m, narrower "blocks" are stray points in a pocket
+  double min_pocket_width = 0.08;  // m, narrower gaps inside a block are dropouts
+  double pocket_top_bias = 0.0;    // m, subtracted from the measured deck underside, plus
+  double pocket_top_bias_per_m = 0.0018;  // this times the range: the lowest deck row seen lies
+                                   // about a pixel above the edge (edge pixels drop out), ~1.8 mm
+                                   // per m for a 575 px camera; it tells the 86 from the 100 mm
+                                   // pockets (half pallet vs EUR short side) at 3-4 m
+  double pocket_tolerance = 0.04;  // m, |measured - model| pocket width and centre position
+  double pocket_top_tolerance = 0.025;  // m, |measured - model| deck underside above a pocket
+};
+
+enum class [[nodiscard]] PalletStatus : std::uint8_t {
+  kFound,
+  kEmptyCloud,     ///< no finite point
+  kNoFloor,        ///< no plane within floor_alpha of horizontal at |z| <= floor_tolerance
+  kNoFace,         ///< no vertical plane with min_face_inliers points in the band faces the sensor
+  kSizeMismatch,   ///< vertical faces found, none as wide as a known pallet face (a wall, a box)
+  kNoPockets,      ///< a face of pallet width, but not two fork pockets of the known layout
+};
+[[nodiscard]] std::string_view to_string(PalletStatus status);
+
+/// Pose on the floor in the world frame: position (m) and yaw (rad, of the x axis about world z).
+struct FloorPose {
+  double x = 0.0, y = 0.0, yaw = 0.0;
+};
+
+struct PalletPocket {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  // world, m: on the face plane, mid-width,
+                                                     // mid-height of the model's opening
+  double width = 0.0;                                // m, measured
+};
+
+/// A vertical face that was rejected, for diagnostics.
+struct RejectedFace {
+  PalletStatus reason = PalletStatus::kSizeMismatch;  // kSizeMismatch or kNoPockets
+  double width = 0.0;                                 // m, extent along the face
+  std::size_t inliers = 0;
+  int pockets = 0;                                    // gaps found at pocket height
+};
+
+struct PalletDetection {
+  PalletStatus status = PalletStatus::kEmptyCloud;
+  PalletType type = PalletType::kEurLongSide;  // valid when kFound
+  // The face frame: origin at the centre of the front face's bottom edge on the floor, x along
+  // the face normal into the pallet (the fork direction), z up. Valid when kFound.
+  FloorPose pose;
+  Eigen::Vector2d center_xy = Eigen::Vector2d::Zero();  // world, m: pallet centre on the floor
+  double face_width = 0.0;      // m, measured extent along the face
+  double pocket_top = 0.0;      // m, measured deck underside above the pockets
+  std::array<PalletPocket, 2> pockets{};  // ordered by the face frame's y (right to left as the
+                                          // sensor sees them)
+  std::size_t face_inliers = 0;
+  int face_attempts = 0;
+  Plane floor;                  // world, normal up; valid unless kEmptyCloud / kNoFloor
+  Plane face;                   // world, vertical, normal into the pallet; valid when kFound
+  std::vector<RejectedFace> rejected;
+  std::size_t valid_points = 0, invalid_points = 0, band_points = 0;
+};
+
+/// Everything a frame writes, kept between frames.
+struct PalletDetectorWorkspace {
+  DetectorWorkspace points;              // world points, heights above the floor (detector.hpp)
+  std::vector<std::uint32_t> band;       // indices of points in the band, still in the search
+  std::vector<float> fu, fv, fh;         // (cloud size) floor-frame x, y and height of band points
+  std::vector<float> fthr;               // (cloud size) their face-inlier threshold, m
+  std::vector<std::uint8_t> in_band;     // (cloud size) 1 for points in `band`
+  std::vector<float> score;              // (3 x ransac_score_points) floor-frame x, y, threshold
+  std::vector<std::uint32_t> inliers;    // current face's inliers
+  std::vector<float> inlier_u;           // their coordinate along the face
+  std::vector<int> counts;               // per bin of the whole face line: inliers
+  std::vector<int> band_counts, behind_counts;  // per bin of the face segment, at pocket height:
+                                                // in the face plane, set back behind it
+  std::vector<float> band_lo, band_hi;   // per bin: extreme u of the in-plane pocket-band points
+  std::vector<float> deck_low;           // per bin: lowest face point above the pocket band
+  std::vector<std::uint8_t> block;       // per bin: 1 block, 0 gap
+  std::vector<double> scratch;
+};
+
+/// A vertical plane as a line in the floor frame (the frame of the floor's SupportPlane): unit
+/// normal n pointing away from the sensor, offset d, n . q = d for floor-frame points q.
+struct FaceLine {
+  Eigen::Vector2d normal = Eigen::Vector2d::UnitX();
+  double offset = 0.0;  // m
+  std::size_t inliers = 0;
+};
+/// Stage 3: the vertical face of the band points still in workspace.band (floor-frame coordinates
+/// in workspace.fu/fv/fh), seen from `sensor_xy` (floor frame). Two-point RANSAC (organized
+/// clouds: the second point within sample_window_px columns of the first), hypotheses whose normal
+/// is more than max_view_angle from the line of sight skipped, MSAC cost (sum of min(e^2/t^2, 1)),
+/// then refit_iterations Tukey-biweighted least-squares refits. Fills workspace.inliers and
+/// inlier_u. Returns false when no hypothesis reached min_face_inliers.
+[[nodiscard]] bool find_vertical_face(const PointCloud& layout, const Eigen::Vector2d& sensor_xy,
+                                      const PalletDetectorConfig& config, std::uint64_t seed,
+                                      PalletDetectorWorkspace& workspace, FaceLine& face);
+
+/// Measured layout of one face: extent along the face (u, m, in the face line's coordinates
+/// u = t . q with t = (-n.y, n.x)), gaps at pocket height, deck underside.
+struct FaceProfile {
+  double u_min = 0.0, u_max = 0.0;  // m
+  int gaps = 0;                     // gaps at pocket height of at least min_pocket_width, inside
+  std::array<double, 2> pocket_u{}; // m, centres of the two widest inner gaps (ascending u)
+  std::array<double, 2> pocket_width{};  // m
+  double pocket_top = 0.0;          // m, deck underside above the pockets (bias-corrected)
+  [[nodiscard]] double width() const { return u_max - u_min; }
+  [[nodiscard]] double center() const { return 0.5 * (u_min + u_max); }
+};
+/// Stage 4: fills `profile` from the face's inliers (workspace.inliers / inlier_u, set by
+/// find_vertical_face) and the band points set back behind it, each binned where its line of sight
+/// from `sensor_xy` crosses the face. Returns false when the face has no contiguous segment.
+[[nodiscard]] bool measure_face(const FaceLine& line, const Eigen::Vector2d& sensor_xy,
+                                const PalletDetectorConfig& config, PalletDetectorWorkspace& workspace,
+                                FaceProfile& profile);
+
+/// The best-matching known face for a measured profile, or kSizeMismatch / kNoPockets.
+[[nodiscard]] PalletStatus classify_face(const FaceProfile& profile, const PalletDetectorConfig& config,
+                                         PalletFaceModel& model);
+
+/// The whole pipeline. `cloud` in the sensor frame (organized or not); T_world_camera maps it into
+/// a world frame with z up and the floor near z = 0. Throws std::invalid_argument for a pose that
+/// is not a rigid transform or a cloud whose fields disagree.
+[[nodiscard]] PalletDetection detect_pallet(const PointCloud& cloud, const Eigen::Isometry3d& T_world_camera,
+                                            const PalletDetectorConfig& config,
+                                            PalletDetectorWorkspace& workspace);
+[[nodiscard]] PalletDetection detect_pallet(const PointCloud& cloud, const Eigen::Isometry3d& T_world_camera,
+                                            const PalletDetectorConfig& config = {});
+
+}  // namespace apple::perception
