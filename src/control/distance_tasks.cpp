@@ -56,7 +56,7 @@ ObstacleDistance::ObstacleDistance(RobotPrimitive robot, Obstacle obstacle, doub
     throw std::invalid_argument("ObstacleDistance: no distance between robot primitive " +
                                 std::to_string(robot_.index()) + " and obstacle kind " +
                                 std::to_string(obstacle_.index()) +
-                                " (supported: point-plane, sphere-plane/sphere/box, capsule-plane/sphere/capsule)");
+                                " (supported: point-plane, sphere-plane/sphere/capsule/box, capsule-plane/sphere/capsule)");
   }
 }
 

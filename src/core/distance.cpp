@@ -188,6 +188,18 @@ Distance distance(const Capsule& a, const Sphere& b) noexcept {
   return inflated(on_segment, b.center, core_distance, a.radius, b.radius, normal, reference_a);
 }
 
+Distance distance(const Sphere& a, const Capsule& b) noexcept {
+  const Distance seen_from_capsule = distance(b, a);
+  Distance result;
+  result.value = seen_from_capsule.value;
+  result.point_a = seen_from_capsule.point_b;
+  result.point_b = seen_from_capsule.point_a;
+  result.normal = -seen_from_capsule.normal;
+  result.gradient.head<3>() = result.normal;  // a sphere turning about its centre keeps its distance
+  result.gradient.tail<3>().setZero();
+  return result;
+}
+
 Distance distance(const Capsule& a, const Plane& b) noexcept {
   const double height_a = b.signed_distance(a.a);
   const double height_b = b.signed_distance(a.b);

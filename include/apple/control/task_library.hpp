@@ -222,7 +222,7 @@ using RobotPrimitive = std::variant<LinkPoint, LinkSphere, ModelCapsule>;
 using Obstacle = std::variant<Plane, Sphere, Capsule, Box>;
 
 /// Keeps a robot primitive at least `min_distance` from an obstacle: e = signed distance (1 row, m)
-/// >= min_distance. Supported pairs: point–plane, sphere–{plane, sphere, box},
+/// >= min_distance. Supported pairs: point–plane, sphere–{plane, sphere, capsule, box},
 /// capsule–{plane, sphere, capsule}; the constructor throws std::invalid_argument for the others.
 /// J = nᵀ J_v(witness point on the robot), by the envelope theorem.
 class ObstacleDistance final : public Task {

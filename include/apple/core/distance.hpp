@@ -60,6 +60,10 @@ struct Distance {
 /// minus both radii. A centre on the segment gets a normal perpendicular to the segment.
 [[nodiscard]] Distance distance(const Capsule& a, const Sphere& b) noexcept;
 
+/// Sphere `a` (moving) to capsule `b` (fixed): the same distance as distance(b, a), seen from the
+/// sphere: normal from the capsule towards the sphere, gradient = (normal, 0).
+[[nodiscard]] Distance distance(const Sphere& a, const Capsule& b) noexcept;
+
 /// Capsule `a` (moving) to the half-space below plane `b` (fixed): the lower endpoint's plane
 /// distance minus the radius. A capsule parallel to the plane (endpoint distances within 1e-12 m)
 /// uses the segment midpoint as witness, so its rotational gradient is zero (the mean of the two

@@ -170,7 +170,7 @@ TEST_F(TaskJacobians, ObstacleDistanceForEverySupportedPair) {
   const auto capsule = [&] { return RobotPrimitive{ModelCapsule{std::uniform_int_distribution<int>(1, 8)(rng)}}; };
   using Pair = std::pair<std::function<RobotPrimitive()>, std::function<Obstacle()>>;
   for (const auto& [robot, obstacle] : {Pair{point, obstacle_plane}, Pair{sphere, obstacle_plane}, Pair{sphere, obstacle_sphere},
-                                        Pair{sphere, obstacle_box}, Pair{capsule, obstacle_plane},
+                                        Pair{sphere, obstacle_box}, Pair{sphere, obstacle_capsule}, Pair{capsule, obstacle_plane},
                                         Pair{capsule, obstacle_sphere}, Pair{capsule, obstacle_capsule}}) {
     check([&] { return std::make_unique<ObstacleDistance>(robot(), obstacle(), 0.05); }, 200);
   }

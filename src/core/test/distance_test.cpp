@@ -560,6 +560,7 @@ auto capsule_capsule(std::mt19937& rng) {
   return std::pair{a, b};
 }
 auto capsule_sphere(std::mt19937& rng) { return std::pair{random_capsule(rng), random_sphere(rng)}; }
+auto sphere_capsule(std::mt19937& rng) { return std::pair{random_sphere(rng), random_capsule(rng)}; }
 auto capsule_plane(std::mt19937& rng) { return std::pair{random_capsule(rng), random_plane(rng)}; }
 auto sphere_box(std::mt19937& rng) {
   const Box box = random_box(rng);
@@ -645,6 +646,12 @@ TEST(DistanceGradient, CapsuleSphere) {
       });
 }
 
+TEST(DistanceGradient, SphereCapsule) {
+  expect_gradients_match_finite_differences(
+      18, sphere_capsule, evaluate_distance,
+      [](const Sphere& a, const Capsule& b, const Distance& d) { return d.value + a.radius + b.radius < kKinkMargin; });
+}
+
 TEST(DistanceGradient, CapsulePlane) {
   expect_gradients_match_finite_differences(
       16, capsule_plane, evaluate_distance, [](const Capsule& a, const Plane& b, const Distance&) {
@@ -686,6 +693,9 @@ TEST(DistanceSampling, CapsuleCapsule) {
 }
 TEST(DistanceSampling, CapsuleSphere) {
   expect_matches_dense_sampling(23, capsule_sphere, evaluate_distance);
+}
+TEST(DistanceSampling, SphereCapsule) {
+  expect_matches_dense_sampling(29, sphere_capsule, evaluate_distance);
 }
 TEST(DistanceSampling, SphereBox) { expect_matches_dense_sampling(24, sphere_box, evaluate_distance); }
 TEST(DistanceSampling, PointCylinderOutside) {
@@ -786,6 +796,9 @@ TEST(DistanceSupportOracle, CapsuleCapsule) {
 }
 TEST(DistanceSupportOracle, CapsuleSphere) {
   expect_certified_on_random_instances(43, capsule_sphere, evaluate_distance);
+}
+TEST(DistanceSupportOracle, SphereCapsule) {
+  expect_certified_on_random_instances(49, sphere_capsule, evaluate_distance);
 }
 TEST(DistanceSupportOracle, SphereBox) {
   expect_certified_on_random_instances(44, sphere_box, evaluate_distance);
