@@ -124,9 +124,11 @@
   <link name="palm">
     <inertial><origin xyz="0.06 0 0"/><mass value="1.2"/>
       <inertia ixx="0.002" ixy="0" ixz="0" iyy="0.003" iyz="0" izz="0.003"/></inertial>
-    <!-- gripper body up to the finger pivots at 0.121 m (finger capsules come from the gripper model) -->
-    <collision><origin xyz="0.06 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.06" length="0.12"/></geometry></collision>
+    <!-- gripper body: its capsule ends at palm x = 0.13 m, just past the finger pivots at 0.121 m,
+         so a grasped object in front of the pivots does not count as a collision of the palm. The
+         fingers move, so they are not here (the mission models them as spheres). -->
+    <collision><origin xyz="0.035 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.06" length="0.07"/></geometry></collision>
   </link>
 
   <!-- ASSUMED: finger-tip centre of the half-closed hand, on the approach axis. -->
