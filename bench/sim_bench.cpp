@@ -1,8 +1,13 @@
 // apple bench sim: the default scenario's physics step (real-time factor = timestep / time per
-// step), one palm depth frame (offscreen render + noise, and the mj_ray reference), one lidar scan.
+// step; impl "apple" with the goods asleep as they are at rest, impl "no_sleep" solving every
+// contact of the 24 bottles), one palm depth frame (offscreen render + noise, and the mj_ray
+// reference), one lidar scan.
 
 #include <benchmark/benchmark.h>
+#include <fmt/core.h>
 #include <mujoco/mujoco.h>
+
+#include <cmath>
 
 #include <string>
 #include <vector>
@@ -13,18 +18,26 @@
 namespace apple::bench {
 namespace {
 
-std::shared_ptr<sim::World> default_world() {
+std::shared_ptr<sim::World> default_world(bool sleep) {
   const std::string root = APPLE_SOURCE_ROOT;
-  return std::make_shared<sim::World>(sim::load_scenario_file(root + "/scenarios/default.yaml", root));
+  sim::Scenario scenario = sim::load_scenario_file(root + "/scenarios/default.yaml", root);
+  scenario.sleep = sleep;
+  auto world = std::make_shared<sim::World>(scenario);
+  world->step_for(1.0);  // goods settled (and asleep, with sleeping)
+  return world;
 }
 
 }  // namespace
 
 void add_sim_cases() {
-  auto world = default_world();
-  world->step_for(0.2);  // goods settled
-  add_case("physics_step_1ms", "apple", [world](benchmark::State& state) {
+  auto world = default_world(true);
+  auto awake = default_world(false);
+  const std::string physics_case = fmt::format("physics_step_{}ms", std::lround(1e3 * world->timestep_s()));
+  add_case(physics_case, "apple", [world](benchmark::State& state) {
     for (auto _ : state) world->step();
+  });
+  add_case(physics_case, "no_sleep", [awake](benchmark::State& state) {
+    for (auto _ : state) awake->step();
   });
   add_case("palm_depth_frame", "apple", [world](benchmark::State& state) {
     perception::DepthFrame frame;
@@ -40,6 +53,7 @@ void add_sim_cases() {
     const mjtNum* R = world->data()->cam_xmat + 9 * cam;
     const double fy = 240.0 / std::tan(0.5 * m->cam_fovy[cam] * 3.14159265358979323846 / 180.0);
     std::vector<float> depth(640 * 480);
+    constexpr mjtByte kVisible[mjNGROUP] = {1, 1, 1, 0, 0, 0};  // visual groups (3: goods' collision geoms)
     for (auto _ : state) {
       for (int row = 0; row < 480; ++row) {
         for (int col = 0; col < 640; ++col) {
@@ -48,7 +62,7 @@ void add_sim_cases() {
                                  R[6] * c[0] + R[7] * c[1] + R[8] * c[2]};
           int geom = -1;
           depth[static_cast<std::size_t>(row * 640 + col)] =
-              static_cast<float>(mj_ray(m, world->data(), p, dir, nullptr, 1, m->cam_bodyid[cam], &geom));
+              static_cast<float>(mj_ray(m, world->data(), p, dir, kVisible, 1, m->cam_bodyid[cam], &geom));
         }
       }
       benchmark::DoNotOptimize(depth.data());

@@ -4,7 +4,8 @@
 name: default
 seed: 1
 physics:
-  timestep: 0.001
+  timestep: 0.002
+  sleep: true   # goods at rest are frozen until something moves near them (docs/simulation.md)
 robot:
   urdf: models/apple/apple_iiwa14.urdf
   mjcf: models/apple/apple_iiwa14_vf2.xml

@@ -4,7 +4,9 @@
 
 #include <fmt/core.h>
 
+#include <array>
 #include <cmath>
+#include <numbers>
 #include <string>
 
 #include "apple/sim/world.hpp"
@@ -41,7 +43,12 @@ std::string scene_mjcf(const Scenario& s) {
       "  <option timestep=\"{}\" integrator=\"Euler\" cone=\"pyramidal\" impratio=\"1\">\n"
       "    <flag multiccd=\"enable\" warmstart=\"enable\"/>\n  </option>\n",
       s.timestep_s);
-  out += "  <size nconmax=\"1500\" njmax=\"6000\" nstack=\"3000000\"/>\n";
+  // Buffers sized from the scene: MuJoCo 2.2.2 allocates dense njmax x njmax constraint matrices
+  // and clears them on every mj_resetData, so a generous fixed njmax costs ~50 ms per World. The
+  // default scenario uses at most 120 contacts, 483 rows and 135k stack entries with all goods awake.
+  const std::size_t contacts = 60 + 8 * s.goods.size();
+  const std::size_t rows = 4 * contacts + 100;  // pyramidal cone, condim 3: 4 rows per contact
+  out += fmt::format("  <size nconmax=\"{}\" njmax=\"{}\" nstack=\"{}\"/>\n", contacts, rows, 50000 + 300 * rows);
   out += "  <statistic extent=\"10\" center=\"0 0 1\"/>\n";
   out += "  <visual><global offwidth=\"1280\" offheight=\"960\"/><map znear=\"0.005\" zfar=\"6\"/>"
          "<quality shadowsize=\"0\" offsamples=\"0\"/></visual>\n";
@@ -50,20 +57,37 @@ std::string scene_mjcf(const Scenario& s) {
     <default class="apple_static"><geom contype="1" conaffinity="1" rgba="0.6 0.6 0.62 1" group="0"/></default>
     <default class="apple_truck"><geom contype="4" conaffinity="1" rgba="0.8 0.1 0.1 1" group="0"/></default>
     <default class="apple_pallet"><geom contype="1" conaffinity="1" friction="0.6 0.005 0.0001" rgba="0.76 0.6 0.42 1" group="0"/></default>
-    <default class="apple_goods"><geom type="cylinder" contype="1" conaffinity="1" condim="3" friction="0.6 0.005 0.0001" group="0"/></default>
+    <default class="apple_goods"><geom contype="1" conaffinity="1" condim="3" friction="0.6 0.005 0.0001" group="3" rgba="0.5 0.5 0.5 0.3"/></default>
+    <default class="apple_goods_visual"><geom type="cylinder" contype="0" conaffinity="0" group="0"/></default>
   </default>
 )";
   out += "  <worldbody>\n";
   out += "    <light directional=\"true\" pos=\"0 0 6\" dir=\"0.3 0.2 -1\" castshadow=\"false\"/>\n";
   const double hx = 0.5 * s.hall_size_m.x(), hy = 0.5 * s.hall_size_m.y(), wh = s.wall_height_m;
-  out += fmt::format("    <geom name=\"floor\" class=\"apple_static\" type=\"plane\" size=\"{} {} 0.1\" rgba=\"0.45 0.45 0.42 1\"/>\n", hx, hy);
-  out += "    <body name=\"hall\">\n";
-  box(out, "apple_static", {hx + 0.1, 0, 0.5 * wh}, {0.1, hy + 0.2, 0.5 * wh});
-  box(out, "apple_static", {-hx - 0.1, 0, 0.5 * wh}, {0.1, hy + 0.2, 0.5 * wh});
-  box(out, "apple_static", {0, hy + 0.1, 0.5 * wh}, {hx, 0.1, 0.5 * wh});
-  box(out, "apple_static", {0, -hy - 0.1, 0.5 * wh}, {hx, 0.1, 0.5 * wh});
-  for (const auto& p : s.pillars) box(out, "apple_static", {p.x(), p.y(), 0.5 * wh}, {0.2, 0.2, 0.5 * wh});
-  for (const RackSpec& rack : s.racks) {
+  out += fmt::format("    <geom name=\"floor\" class=\"apple_static\" type=\"plane\" size=\"{} {} 2\" rgba=\"0.45 0.45 0.42 1\"/>\n", hx, hy);
+  // Hall: every wall, pillar and rack is a static body of its own, so MuJoCo's broad phase (body
+  // bounding boxes) never pairs the goods or the robot with hall geoms that are metres away.
+  const auto hall_body = [&](const std::string& name) { out += fmt::format("    <body name=\"{}\">\n", name); };
+  const std::array<std::pair<Eigen::Vector3d, Eigen::Vector3d>, 4> walls = {{
+      {{hx + 0.1, 0, 0.5 * wh}, {0.1, hy + 0.2, 0.5 * wh}},
+      {{-hx - 0.1, 0, 0.5 * wh}, {0.1, hy + 0.2, 0.5 * wh}},
+      {{0, hy + 0.1, 0.5 * wh}, {hx, 0.1, 0.5 * wh}},
+      {{0, -hy - 0.1, 0.5 * wh}, {hx, 0.1, 0.5 * wh}},
+  }};
+  for (std::size_t i = 0; i < walls.size(); ++i) {
+    hall_body(fmt::format("hall_wall_{}", i));
+    box(out, "apple_static", walls[i].first, walls[i].second);
+    out += "    </body>\n";
+  }
+  for (std::size_t i = 0; i < s.pillars.size(); ++i) {
+    const Eigen::Vector2d& p = s.pillars[i];
+    hall_body(fmt::format("hall_pillar_{}", i));
+    box(out, "apple_static", {p.x(), p.y(), 0.5 * wh}, {0.2, 0.2, 0.5 * wh});
+    out += "    </body>\n";
+  }
+  for (std::size_t i = 0; i < s.racks.size(); ++i) {
+    const RackSpec& rack = s.racks[i];
+    hall_body(fmt::format("hall_rack_{}", i));
     const double c = std::cos(rack.pose.yaw), sn = std::sin(rack.pose.yaw);
     const auto at = [&](double x, double y, double z) {
       return Eigen::Vector3d(rack.pose.x + c * x - sn * y, rack.pose.y + sn * x + c * y, z);
@@ -78,8 +102,8 @@ std::string scene_mjcf(const Scenario& s) {
       const double z = 0.1 + level * rack.size_m.z() / rack.levels;
       box(out, "apple_static", at(0, 0, z), {half.x(), half.y(), 0.03}, rack.pose.yaw);
     }
+    out += "    </body>\n";
   }
-  out += "    </body>\n";
 
   // The CitiTruck: a mocap body (static now; later issues move it through mocap_pos/mocap_quat).
   // Base frame at the fixed (fork-wheel) axle, x towards the steer wheel, forks pointing backwards.
@@ -109,13 +133,26 @@ std::string scene_mjcf(const Scenario& s) {
     pallet_geoms(out, pallet.type);
     out += "    </body>\n";
   }
+  // Goods: the visual cylinder (rendered, ray cast) and a collision model MuJoCo 2.2.2 handles with
+  // analytic colliders (docs/simulation.md, "Goods collision model"): a capsule for the wall and a
+  // thin square foot inscribed in the bottom disc that the good stands on. The capsule's lowest point
+  // is kFootClearance above the foot's bottom, so a standing good touches its support only by the foot.
+  constexpr double kFootHalfHeight = 0.004, kFootClearance = 0.001;
   for (const GoodsSpec& g : s.goods) {
     const GoodsShape shape = goods_shape(g.type);
+    const double r = shape.radius_m, h = shape.height_m, m = shape.mass_kg;
     const char* rgba = g.type == GoodsType::kBottle ? "0.25 0.15 0.05 1" : "0.75 0.78 0.8 1";
     out += fmt::format("    <body name=\"{}\" pos=\"{:.6f} {:.6f} {:.6f}\">\n      <freejoint/>\n", g.name,
-                       g.p_world_bottom.x(), g.p_world_bottom.y(), g.p_world_bottom.z() + 0.5 * shape.height_m + 1e-4);
-    out += fmt::format("      <geom class=\"apple_goods\" size=\"{} {}\" mass=\"{}\" rgba=\"{}\"/>\n    </body>\n",
-                       shape.radius_m, 0.5 * shape.height_m, shape.mass_kg, rgba);
+                       g.p_world_bottom.x(), g.p_world_bottom.y(), g.p_world_bottom.z() + 0.5 * h + 1e-4);
+    // Solid cylinder of the good's mass and size.
+    const double i_xx = m * (3.0 * r * r + h * h) / 12.0, i_zz = 0.5 * m * r * r;
+    out += fmt::format("      <inertial pos=\"0 0 0\" mass=\"{}\" diaginertia=\"{:.9g} {:.9g} {:.9g}\"/>\n", m, i_xx, i_xx, i_zz);
+    out += fmt::format("      <geom class=\"apple_goods_visual\" size=\"{} {}\" rgba=\"{}\"/>\n", r, 0.5 * h, rgba);
+    out += fmt::format("      <geom class=\"apple_goods\" type=\"capsule\" fromto=\"0 0 {:.6f} 0 0 {:.6f}\" size=\"{}\"/>\n",
+                       -0.5 * h + r + kFootClearance, 0.5 * h - r, r);
+    const double a = r / std::numbers::sqrt2;
+    out += fmt::format("      <geom class=\"apple_goods\" type=\"box\" pos=\"0 0 {:.6f}\" size=\"{:.6f} {:.6f} {}\"/>\n    </body>\n",
+                       -0.5 * h + kFootHalfHeight, a, a, kFootHalfHeight);
   }
   // The fixed camera of `apple sim`'s scene picture: behind and above the truck, looking at the
   // storage pallet.

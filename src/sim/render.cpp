@@ -57,6 +57,9 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* model) {
   mjv_defaultScene(&scene_);
   mjv_makeScene(model, &scene_, 2000);
   mjv_defaultOption(&option_);
+  // Visual geoms only: groups 0-2. Group 3 holds the goods' collision geoms (capsule and foot),
+  // which lie inside their visual cylinders.
+  std::copy_n(kVisibleGroups, mjNGROUP, option_.geomgroup);
   mjr_defaultContext(&context_mj_);
   mjr_makeContext(model, &context_mj_, mjFONTSCALE_100);
   mjr_setBuffer(mjFB_OFFSCREEN, &context_mj_);
@@ -89,6 +92,10 @@ void OffscreenRenderer::render(const mjModel* model, mjData* data, int camera_id
   camera.type = mjCAMERA_FIXED;
   camera.fixedcamid = camera_id;
   mjv_updateScene(model, data, &option_, nullptr, &camera, mjCAT_ALL, &scene_);
+  // Depth only: lighting does not change the depth buffer but is most of llvmpipe's work
+  // (19 -> 8 ms per 640 x 480 frame of the default scenario).
+  if (rgb.empty()) scene_.nlight = 0;
+  scene_.flags[mjRND_SKYBOX] = rgb.empty() ? 0 : 1;
   const mjrRect viewport{0, 0, width, height};
   mjr_render(viewport, &scene_, &context_mj_);
   depth_raw_.resize(depth_m.empty() ? 0 : pixels);
@@ -130,7 +137,7 @@ void ray_cast_depth(const mjModel* model, const mjData* data, int camera_id, int
       mjtNum dir[3];
       for (int i = 0; i < 3; ++i) dir[i] = R[3 * i] * dir_cam[0] + R[3 * i + 1] * dir_cam[1] + R[3 * i + 2] * dir_cam[2];
       int geom = -1;
-      const mjtNum t = mj_ray(model, data, p, dir, nullptr, 1, model->cam_bodyid[camera_id], &geom);
+      const mjtNum t = mj_ray(model, data, p, dir, kVisibleGroups, 1, model->cam_bodyid[camera_id], &geom);
       // With dir_cam's z component = -1, the ray parameter t is the depth along the viewing axis.
       depth_m[static_cast<std::size_t>(row * width + col)] =
           t < 0 ? std::numeric_limits<float>::infinity() : static_cast<float>(t);

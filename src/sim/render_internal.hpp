@@ -11,6 +11,10 @@
 
 namespace apple::sim {
 
+/// The geom groups of what cameras and rays see (mj_ray's geomgroup, mjvOption::geomgroup): the
+/// visual groups 0-2. Group 3 holds collision-only geoms (the goods' capsule and foot).
+inline constexpr mjtByte kVisibleGroups[mjNGROUP] = {1, 1, 1, 0, 0, 0};
+
 class OffscreenRenderer {
  public:
   /// Creates an EGL context and MuJoCo's render context for `model`. Throws std::runtime_error

@@ -113,8 +113,9 @@ Scenario load_scenario(const ConfigNode& node, const std::filesystem::path& root
   scenario.seed = node.get<std::uint64_t>("seed");
 
   if (auto physics = node.find("physics")) {
-    physics->expect_only({"timestep"});
+    physics->expect_only({"timestep", "sleep"});
     scenario.timestep_s = physics->get_or<double>("timestep", scenario.timestep_s);
+    scenario.sleep = physics->get_or<bool>("sleep", scenario.sleep);
     if (scenario.timestep_s < 1e-4 || scenario.timestep_s > 0.005) {
       (*physics)["timestep"].fail(fmt::format("expected 0.0001 to 0.005 s, got {}", scenario.timestep_s));
     }

@@ -18,14 +18,22 @@ SimPalmCamera::SimPalmCamera(World::Impl& world) : world_(world) {
   info_.cy = 0.5 * info_.height;
   info_.min_range_m = 0.3;
   info_.max_range_m = 5.0;
+  depth_m_.resize(static_cast<std::size_t>(info_.width) * info_.height);
+  for (std::uint32_t col = 0; col < info_.width; ++col) {
+    x_per_z_.push_back(static_cast<float>((static_cast<double>(col) + 0.5 - info_.cx) / info_.fx));
+  }
+  for (std::uint32_t row = 0; row < info_.height; ++row) {
+    y_per_z_.push_back(static_cast<float>((static_cast<double>(row) + 0.5 - info_.cy) / info_.fy));
+  }
   world_.ensure_renderer();
 }
 
 // Structured-light model (Kinect/Xtion class): sigma_z = s z², quantization step q z², missing
 // pixels on depth discontinuities (the projector's shadow) and at random; nothing beyond the range.
+// Allocation-free after the first frame: the depth buffer and the per-pixel ray factors are
+// members, the cloud is reused when it has the right shape.
 perception::DepthCameraStatus SimPalmCamera::capture(perception::DepthFrame& frame) {
   const std::size_t w = info_.width, h = info_.height;
-  depth_m_.resize(w * h);
   try {
     world_.renderer->render(world_.m, world_.d, world_.palm_camera_cam, static_cast<int>(w), static_cast<int>(h),
                             depth_m_, {});
@@ -37,28 +45,32 @@ perception::DepthCameraStatus SimPalmCamera::capture(perception::DepthFrame& fra
   if (cloud.width != w || cloud.height != h || cloud.x.size() != w * h || !cloud.organized) {
     cloud = perception::PointCloud::make_organized(static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h));
   }
-  std::normal_distribution<float> gauss(0.0F, 1.0F);
-  std::uniform_real_distribution<float> uniform(0.0F, 1.0F);
+  NoiseRng& rng = world_.rng;
   constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
   constexpr float kEdgeJump_m = 0.05F;
-  const auto at = [&](std::size_t r, std::size_t c) { return depth_m_[r * w + c]; };
+  const auto min_range = static_cast<float>(info_.min_range_m), max_range = static_cast<float>(info_.max_range_m);
+  const auto sigma = static_cast<float>(noise.sigma_at_1m_m), quantum = static_cast<float>(noise.quantization_at_1m_m);
+  const auto edge_dropout = static_cast<float>(noise.edge_dropout), random_dropout = static_cast<float>(noise.random_dropout);
+  const auto jump = [](float a, float b) { return std::abs(a - b) > kEdgeJump_m; };
   for (std::size_t row = 0; row < h; ++row) {
+    const float* depth_row = depth_m_.data() + row * w;
+    const float* above = row > 0 ? depth_row - w : nullptr;
+    const float* below = row + 1 < h ? depth_row + w : nullptr;
+    const float y_per_z = y_per_z_[row];
     for (std::size_t col = 0; col < w; ++col) {
       const std::size_t i = row * w + col;
-      float z = depth_m_[i];
-      bool missing = !(z >= info_.min_range_m && z <= info_.max_range_m);
+      float z = depth_row[col];
+      bool missing = !(z >= min_range && z <= max_range);
       if (!missing && noise.enabled) {
-        const bool edge = (col > 0 && std::abs(at(row, col - 1) - z) > kEdgeJump_m) ||
-                          (col + 1 < w && std::abs(at(row, col + 1) - z) > kEdgeJump_m) ||
-                          (row > 0 && std::abs(at(row - 1, col) - z) > kEdgeJump_m) ||
-                          (row + 1 < h && std::abs(at(row + 1, col) - z) > kEdgeJump_m);
-        const float u = uniform(world_.rng);
-        if ((edge && u < noise.edge_dropout) || u < noise.random_dropout) {
+        const bool edge = (col > 0 && jump(depth_row[col - 1], z)) || (col + 1 < w && jump(depth_row[col + 1], z)) ||
+                          (above != nullptr && jump(above[col], z)) || (below != nullptr && jump(below[col], z));
+        const float u = rng.uniform();
+        if ((edge && u < edge_dropout) || u < random_dropout) {
           missing = true;
         } else {
           const float z2 = z * z;
-          z += static_cast<float>(noise.sigma_at_1m_m) * z2 * gauss(world_.rng);
-          const float step = static_cast<float>(noise.quantization_at_1m_m) * z2;
+          z += sigma * z2 * rng.gauss();
+          const float step = quantum * z2;
           if (step > 0.0F) z = std::round(z / step) * step;
         }
       }
@@ -66,8 +78,8 @@ perception::DepthCameraStatus SimPalmCamera::capture(perception::DepthFrame& fra
         cloud.x[i] = cloud.y[i] = cloud.z[i] = kNaN;
         continue;
       }
-      cloud.x[i] = static_cast<float>((static_cast<double>(col) + 0.5 - info_.cx) / info_.fx) * z;
-      cloud.y[i] = static_cast<float>((static_cast<double>(row) + 0.5 - info_.cy) / info_.fy) * z;
+      cloud.x[i] = x_per_z_[col] * z;
+      cloud.y[i] = y_per_z * z;
       cloud.z[i] = z;
     }
   }
@@ -110,7 +122,7 @@ localization::LidarStatus SimLidar::capture(localization::LidarScan& scan) {
     const Eigen::Vector3d dir = T_world_lidar.linear() * directions_lidar_[i];
     const mjtNum vec[3] = {dir.x(), dir.y(), dir.z()};
     int geom = -1;
-    const double t = mj_ray(m, d, origin, vec, nullptr, 1, world_.truck_body, &geom);
+    const double t = mj_ray(m, d, origin, vec, kVisibleGroups, 1, world_.truck_body, &geom);
     scan.range_m[i] = (t >= info_.min_range_m && t <= info_.max_range_m) ? static_cast<float>(t)
                                                                           : std::numeric_limits<float>::quiet_NaN();
   }

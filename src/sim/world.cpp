@@ -90,7 +90,7 @@ World::World(const Scenario& scenario, const WorldConfig& config) : impl_(std::m
   w.scenario = scenario;
   w.config = config;
   w.mjcf = scene_mjcf(scenario);
-  w.rng.seed(scenario.seed);
+  w.rng.reseed(scenario.seed);
 
   mjVFS vfs;
   mj_defaultVFS(&vfs);
@@ -149,6 +149,7 @@ World::World(const Scenario& scenario, const WorldConfig& config) : impl_(std::m
   w.accel_nv.assign(static_cast<std::size_t>(w.m->nv), 0.0);
   w.force_nv.assign(static_cast<std::size_t>(w.m->nv), 0.0);
   mj_forward(w.m, w.d);
+  if (scenario.sleep) w.setup_sleep();
 }
 
 World::~World() {
@@ -167,6 +168,7 @@ void World::step() {
   w.control_gripper();
   mj_step2(w.m, w.d);
   w.update_pad_contacts();
+  w.update_sleep();
 }
 
 void World::step_for(double seconds) {
@@ -217,6 +219,11 @@ void World::set_free_body_pose(std::string_view name, const Eigen::Isometry3d& T
   if (m->body_jntnum[id] != 1 || m->jnt_type[joint] != mjJNT_FREE) {
     throw std::invalid_argument(fmt::format("sim::World: body '{}' is not a free body", name));
   }
+  if (!impl_->sleeper_of_body.empty() && impl_->sleeper_of_body[static_cast<std::size_t>(id)] >= 0) {
+    Sleeper& s = impl_->sleepers[static_cast<std::size_t>(impl_->sleeper_of_body[static_cast<std::size_t>(id)])];
+    impl_->wake(s);
+    s.moved = true;
+  }
   mjtNum* qpos = d->qpos + m->jnt_qposadr[joint];
   const Eigen::Quaterniond q(T_world_body.linear());
   for (int i = 0; i < 3; ++i) qpos[i] = T_world_body.translation()[i];
@@ -226,6 +233,21 @@ void World::set_free_body_pose(std::string_view name, const Eigen::Isometry3d& T
   qpos[6] = q.z();
   mju_zero(d->qvel + m->jnt_dofadr[joint], 6);
   mj_forward(m, d);
+}
+
+bool World::asleep(std::string_view name) const {
+  const int id = body_id(name);
+  const int joint = impl_->m->body_jntadr[id];
+  if (impl_->m->body_jntnum[id] != 1 || impl_->m->jnt_type[joint] != mjJNT_FREE) {
+    throw std::invalid_argument(fmt::format("sim::World: body '{}' is not a free body", name));
+  }
+  if (impl_->sleeper_of_body.empty()) return false;
+  const int s = impl_->sleeper_of_body[static_cast<std::size_t>(id)];
+  return s >= 0 && impl_->sleepers[static_cast<std::size_t>(s)].asleep;
+}
+
+int World::asleep_count() const {
+  return static_cast<int>(std::count_if(impl_->sleepers.begin(), impl_->sleepers.end(), [](const Sleeper& s) { return s.asleep; }));
 }
 
 const Scenario& World::scenario() const { return impl_->scenario; }
@@ -368,6 +390,153 @@ void World::Impl::update_pad_contacts() {
     if (pc.normal_force_N <= 0.0) continue;
     pc.p_world = weighted_p[b] / pc.normal_force_N;
     pc.n_world = weighted_n[b].normalized();
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Sleeping (docs/simulation.md): free bodies at rest on static supports are frozen and leave
+// collision detection until a mover comes near. The bookkeeping runs after mj_step2, on the contacts
+// and positions of this step's mj_step1 and the velocities mj_step2 produced.
+
+namespace {
+
+bool is_free_body(const mjModel* m, int body) {
+  return m->body_jntnum[body] == 1 && m->jnt_type[m->body_jntadr[body]] == mjJNT_FREE;
+}
+
+// A body that holds things up and does not move by itself between steps: the world, static bodies
+// (hall, storage pallets) and mocap bodies (the truck, which wakes everything when it moves).
+bool is_support(const mjModel* m, int body) { return m->body_weldid[body] == 0 || m->body_mocapid[body] >= 0; }
+
+bool collidable(const mjModel* m, int geom) { return (m->geom_contype[geom] | m->geom_conaffinity[geom]) != 0; }
+
+}  // namespace
+
+void World::Impl::setup_sleep() {
+  sleeper_of_body.assign(static_cast<std::size_t>(m->nbody), -1);
+  for (int b = 1; b < m->nbody; ++b) {
+    if (!is_free_body(m, b)) continue;
+    Sleeper s;
+    s.body = b;
+    s.qpos = m->jnt_qposadr[m->body_jntadr[b]];
+    s.dof = m->jnt_dofadr[m->body_jntadr[b]];
+    for (int g = m->body_geomadr[b]; g < m->body_geomadr[b] + m->body_geomnum[b]; ++g) {
+      if (!collidable(m, g)) continue;
+      s.geoms.push_back(g);
+      s.contype.push_back(m->geom_contype[g]);
+      s.conaffinity.push_back(m->geom_conaffinity[g]);
+    }
+    sleeper_of_body[static_cast<std::size_t>(b)] = static_cast<int>(sleepers.size());
+    sleepers.push_back(std::move(s));
+  }
+  for (int g = 0; g < m->ngeom; ++g) {
+    const int b = m->geom_bodyid[g];
+    if (collidable(m, g) && !is_support(m, b) && sleeper_of_body[static_cast<std::size_t>(b)] < 0) robot_geoms.push_back(g);
+  }
+  mover_geoms.reserve(static_cast<std::size_t>(m->ngeom));
+  candidate.assign(sleepers.size(), 0);
+  const int mocap = m->body_mocapid[truck_body];
+  std::copy_n(d->mocap_pos + 3 * mocap, 3, truck_mocap.begin());
+  std::copy_n(d->mocap_quat + 4 * mocap, 4, truck_mocap.begin() + 3);
+}
+
+void World::Impl::wake(Sleeper& s) {
+  s.rest_steps = 0;
+  if (!s.asleep) return;
+  s.asleep = false;
+  for (std::size_t i = 0; i < s.geoms.size(); ++i) {
+    m->geom_contype[s.geoms[i]] = s.contype[i];
+    m->geom_conaffinity[s.geoms[i]] = s.conaffinity[i];
+  }
+}
+
+void World::Impl::wake_all() {
+  for (Sleeper& s : sleepers) wake(s);
+}
+
+void World::Impl::update_sleep() {
+  if (sleepers.empty()) return;
+  const SleepConfig& cfg = config.sleep;
+  // The truck moved (a later issue drives it through mocap_pos/quat): whatever it carries wakes.
+  const int mocap = m->body_mocapid[truck_body];
+  std::array<mjtNum, 7> truck{};
+  std::copy_n(d->mocap_pos + 3 * mocap, 3, truck.begin());
+  std::copy_n(d->mocap_quat + 4 * mocap, 4, truck.begin() + 3);
+  if (truck != truck_mocap) {
+    truck_mocap = truck;
+    wake_all();
+  }
+  // Sleepers keep their pose (mj_step2 let gravity act on them without support).
+  for (Sleeper& s : sleepers) {
+    if (!s.asleep) continue;
+    std::copy(s.qpos_frozen.begin(), s.qpos_frozen.end(), d->qpos + s.qpos);
+    mju_zero(d->qvel + s.dof, 6);
+  }
+  // Movers: the robot's geoms and those of the free bodies not at rest.
+  mover_geoms.assign(robot_geoms.begin(), robot_geoms.end());
+  const auto steps_to_rest = static_cast<int>(std::ceil(cfg.rest_time_s / m->opt.timestep - 1e-9));
+  for (Sleeper& s : sleepers) {
+    if (s.asleep) continue;
+    const mjtNum* v = d->qvel + s.dof;  // linear (world), angular (body)
+    const bool at_rest = mju_norm3(v) < cfg.linear_speed_m_s && mju_norm3(v + 3) < cfg.angular_speed_rad_s;
+    s.rest_steps = at_rest && !s.moved ? s.rest_steps + 1 : 0;
+    if (!at_rest || s.moved) mover_geoms.insert(mover_geoms.end(), s.geoms.begin(), s.geoms.end());
+    s.moved = false;
+  }
+  // A mover's bounding sphere within the margin of a sleeper's wakes it.
+  for (Sleeper& s : sleepers) {
+    if (!s.asleep) continue;
+    bool near = false;
+    for (int g : s.geoms) {
+      for (int w : mover_geoms) {
+        const mjtNum reach = m->geom_rbound[g] + m->geom_rbound[w] + cfg.wake_margin_m;
+        mjtNum delta[3];
+        mju_sub3(delta, d->geom_xpos + 3 * g, d->geom_xpos + 3 * w);
+        if (mju_dot3(delta, delta) < reach * reach) {
+          near = true;
+          break;
+        }
+      }
+      if (near) break;
+    }
+    if (near) wake(s);
+  }
+  // Candidates: at rest long enough, and every contact with a support, a sleeper or another
+  // candidate (an island at rest falls asleep together; one touching the robot does not).
+  bool any = false;
+  for (std::size_t i = 0; i < sleepers.size(); ++i) {
+    candidate[i] = static_cast<char>(!sleepers[i].asleep && sleepers[i].rest_steps >= steps_to_rest);
+    any = any || candidate[i] != 0;
+  }
+  if (!any) return;
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (int c = 0; c < d->ncon; ++c) {
+      const std::array<int, 2> body = {m->geom_bodyid[d->contact[c].geom1], m->geom_bodyid[d->contact[c].geom2]};
+      for (std::size_t k = 0; k < 2; ++k) {
+        const int self = sleeper_of_body[static_cast<std::size_t>(body[k])];
+        if (self < 0 || candidate[static_cast<std::size_t>(self)] == 0) continue;
+        const int other_body = body[1 - k];
+        const int other = sleeper_of_body[static_cast<std::size_t>(other_body)];
+        const bool fine = is_support(m, other_body) ||
+                          (other >= 0 && (candidate[static_cast<std::size_t>(other)] != 0 || sleepers[static_cast<std::size_t>(other)].asleep));
+        if (!fine) {
+          candidate[static_cast<std::size_t>(self)] = 0;
+          changed = true;
+        }
+      }
+    }
+  }
+  for (std::size_t i = 0; i < sleepers.size(); ++i) {
+    if (candidate[i] == 0) continue;
+    Sleeper& s = sleepers[i];
+    s.asleep = true;
+    std::copy_n(d->qpos + s.qpos, 7, s.qpos_frozen.begin());
+    mju_zero(d->qvel + s.dof, 6);
+    for (int g : s.geoms) {
+      m->geom_contype[g] = 0;
+      m->geom_conaffinity[g] = 0;
+    }
   }
 }
 

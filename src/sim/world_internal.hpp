@@ -5,18 +5,84 @@
 
 #include <array>
 #include <memory>
-#include <random>
+#include <cmath>
+#include <cstdint>
 
 #include "apple/sim/world.hpp"
 #include "render_internal.hpp"
 
 namespace apple::sim {
 
+/// The sensor-noise generator: xoshiro256+ (Blackman and Vigna), seeded through splitmix64. Four
+/// times cheaper than std::mt19937_64 with std::normal_distribution per depth pixel, and fully
+/// specified here, so a seed gives the same noise with any standard library.
+class NoiseRng {
+ public:
+  explicit NoiseRng(std::uint64_t seed = 1) { reseed(seed); }
+  void reseed(std::uint64_t seed) {
+    for (auto& word : s_) {
+      seed += 0x9E3779B97F4A7C15ULL;
+      std::uint64_t z = seed;
+      z = (z ^ (z >> 30U)) * 0xBF58476D1CE4E5B9ULL;
+      z = (z ^ (z >> 27U)) * 0x94D049BB133111EBULL;
+      word = z ^ (z >> 31U);
+    }
+    has_spare_ = false;
+  }
+  std::uint64_t next() {
+    const std::uint64_t result = s_[0] + s_[3];
+    const std::uint64_t t = s_[1] << 17U;
+    s_[2] ^= s_[0];
+    s_[3] ^= s_[1];
+    s_[1] ^= s_[2];
+    s_[0] ^= s_[3];
+    s_[2] ^= t;
+    s_[3] = (s_[3] << 45U) | (s_[3] >> 19U);
+    return result;
+  }
+  /// Uniform in [0, 1), 24 bits.
+  float uniform() { return static_cast<float>(next() >> 40U) * 0x1.0p-24F; }
+  /// Standard normal (Marsaglia's polar method, both values of a pair used).
+  float gauss() {
+    if (has_spare_) {
+      has_spare_ = false;
+      return spare_;
+    }
+    float u = 0.0F, v = 0.0F, s = 0.0F;
+    do {
+      u = 2.0F * uniform() - 1.0F;
+      v = 2.0F * uniform() - 1.0F;
+      s = u * u + v * v;
+    } while (s >= 1.0F || s == 0.0F);
+    const float factor = std::sqrt(-2.0F * std::log(s) / s);
+    spare_ = v * factor;
+    has_spare_ = true;
+    return u * factor;
+  }
+
+ private:
+  std::array<std::uint64_t, 4> s_{};
+  float spare_ = 0.0F;
+  bool has_spare_ = false;
+};
+
 struct PadContact {
   int object_body = -1;       // free body touching the pad, -1 for none
   double normal_force_N = 0;  // sum over the contacts with that body
   Eigen::Vector3d p_world = Eigen::Vector3d::Zero();  // normal-force weighted contact point
   Eigen::Vector3d n_world = Eigen::Vector3d::UnitZ(); // unit, from the pad into the object
+};
+
+// A free body that may sleep (docs/simulation.md, "Sleeping").
+struct Sleeper {
+  int body = -1;
+  int qpos = 0, dof = 0;             // addresses of its free joint
+  std::vector<int> geoms;            // its collidable geoms
+  std::vector<int> contype, conaffinity;  // their collision bits while awake
+  int rest_steps = 0;                // consecutive steps below the speed thresholds
+  bool asleep = false;
+  bool moved = false;                // placed by set_free_body_pose: a mover for one step
+  std::array<mjtNum, 7> qpos_frozen{};
 };
 
 class SimArmDriver final : public robot::ArmDriver {
@@ -54,7 +120,8 @@ class SimPalmCamera final : public perception::DepthCamera {
  private:
   World::Impl& world_;
   perception::DepthCameraInfo info_;
-  std::vector<float> depth_m_;
+  std::vector<float> depth_m_;       // (height x width) rendered depth, m
+  std::vector<float> x_per_z_, y_per_z_;  // (width), (height): pixel centre ray x/z and y/z
 };
 
 class SimLidar final : public localization::Lidar {
@@ -75,7 +142,7 @@ struct World::Impl {
   std::string mjcf;
   mjModel* m = nullptr;
   mjData* d = nullptr;
-  std::mt19937_64 rng;
+  NoiseRng rng;
 
   // Arm.
   std::array<int, 7> arm_qpos{}, arm_dof{}, arm_actuator{};
@@ -95,6 +162,14 @@ struct World::Impl {
   std::array<Eigen::Vector3d, gripper::kBeltCount> bristle_m{};  // stick-slip anchor displacement
   std::array<PadContact, gripper::kBeltCount> pad_contact{};
 
+  // Sleeping.
+  std::vector<Sleeper> sleepers;
+  std::vector<int> sleeper_of_body;  // (nbody) index into sleepers or -1
+  std::vector<int> robot_geoms;      // collidable geoms of the jointed (non-free) bodies: always movers
+  std::vector<int> mover_geoms;      // scratch: the robot's and the moving free bodies' geoms
+  std::vector<char> candidate;       // scratch (sleepers): may fall asleep this step
+  std::array<mjtNum, 7> truck_mocap{};  // the truck's mocap pose at the last step
+
   int truck_body = -1, palm_camera_site = -1, palm_camera_cam = -1, scene_cam = -1, lidar_site = -1;
 
   SimArmDriver arm_driver{*this};
@@ -109,6 +184,10 @@ struct World::Impl {
   void control_arm();
   void control_gripper();
   void update_pad_contacts();
+  void setup_sleep();
+  void update_sleep();
+  void wake(Sleeper& s);
+  void wake_all();
 };
 
 [[nodiscard]] Eigen::Isometry3d pose_from(const mjtNum* pos, const mjtNum* mat);

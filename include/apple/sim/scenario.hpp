@@ -70,7 +70,8 @@ struct DepthNoiseSpec {
 struct Scenario {
   std::string name;
   std::uint64_t seed = 1;
-  double timestep_s = 0.001;
+  double timestep_s = 0.002;
+  bool sleep = true;  // goods at rest sleep (frozen, no contacts) until something moves near them
 
   std::filesystem::path urdf;            // absolute
   std::filesystem::path mjcf_body;       // absolute, models/apple/apple_iiwa14_vf2.xml

@@ -52,9 +52,23 @@ struct ArmControllerConfig {
   double damping_ratio = 1.0;                              // ζ
 };
 
+/// Sleeping of free bodies (goods, the half pallet), used when Scenario::sleep is set
+/// (docs/simulation.md, "Sleeping"). A free body whose speed stays below the thresholds for
+/// `rest_time_s`, and whose contacts are all with static bodies, the truck or other such bodies, is
+/// frozen: its pose is held and its geoms leave collision detection. It wakes when a geom of the
+/// robot or of a moving free body comes within `wake_margin_m` of its geoms' bounding spheres, when
+/// the truck moves, or when set_free_body_pose places it.
+struct SleepConfig {
+  double linear_speed_m_s = 0.002;    // at rest below this (centre of mass)
+  double angular_speed_rad_s = 0.05;  // and below this
+  double rest_time_s = 0.3;           // for this long
+  double wake_margin_m = 0.05;        // bounding-sphere gap below which a mover wakes a sleeper
+};
+
 struct WorldConfig {
   GripperModelConfig gripper;
   ArmControllerConfig arm;
+  SleepConfig sleep;
 };
 
 class World {
@@ -87,8 +101,14 @@ class World {
   [[nodiscard]] Eigen::Isometry3d T_world_body(std::string_view name) const;
   [[nodiscard]] Eigen::Isometry3d T_world_site(std::string_view name) const;
   [[nodiscard]] Eigen::Isometry3d T_world_base() const;
-  /// Places free body `name` (a good or the half pallet) at T_world_body with zero velocity.
+  /// Places free body `name` (a good or the half pallet) at T_world_body with zero velocity (and
+  /// wakes it; it then counts as moving for one step, so it wakes sleeping neighbours).
   void set_free_body_pose(std::string_view name, const Eigen::Isometry3d& T_world_body);
+  /// Whether free body `name` is asleep (always false when Scenario::sleep is off). Throws
+  /// std::invalid_argument if `name` is not a free body.
+  [[nodiscard]] bool asleep(std::string_view name) const;
+  /// Number of free bodies asleep now.
+  [[nodiscard]] int asleep_count() const;
 
   [[nodiscard]] const Scenario& scenario() const;
   [[nodiscard]] const std::string& mjcf() const;

@@ -111,24 +111,28 @@ TEST(Gripper, BottleSlipsOutWithoutHoldingCurrent) {
 }
 
 TEST(Gripper, BeltPullInMovesABottleFromTheFingertipsTowardsThePalm) {
+  // Held at the fingertips with the holding current (at the contact current alone a fingertip grasp
+  // cannot carry the bottle's weight and it drops), the belts draw it in towards the palm.
   World world(bottle_scenario());
-  close_on_bottle(world, 0.115, current(kContactCurrent_mA));
+  close_on_bottle(world, 0.115, current(kHoldingCurrent_mA));
   const Eigen::Vector3d before = bottle_in_palm(world);
-  gripper::GripperCommand pull = current(kContactCurrent_mA);
+  gripper::GripperCommand pull = current(kHoldingCurrent_mA);
   pull.belt_velocity_mm_s = {60.0, 60.0, 60.0, 60.0};
   ASSERT_EQ(world.gripper().command(pull), gripper::GripperStatus::kOk);
   gripper::GripperState state;
   double max_belt_current_mA = 0.0;
-  for (int i = 0; i < 1000; ++i) {
+  const long steps = std::lround(1.0 / world.timestep_s());  // 1 s of pulling
+  for (long i = 0; i < steps; ++i) {
     world.step();
     ASSERT_EQ(world.gripper().read(state), gripper::GripperStatus::kOk);
     for (double c : state.belt_current_mA) max_belt_current_mA = std::max(max_belt_current_mA, c);
   }
   const Eigen::Vector3d after = bottle_in_palm(world);
-  std::cout << "bottle x in palm " << before.x() << " -> " << after.x() << " m, belts " << state.belt_position_mm[0]
-            << " mm\n";
+  std::cout << "bottle in palm (" << before.transpose() << ") -> (" << after.transpose() << ") m, belts "
+            << state.belt_position_mm[0] << " mm\n";
   EXPECT_LT(after.x(), before.x() - 0.03);   // pulled towards the palm
   EXPECT_GT(after.x(), 0.121 + 0.02);        // and still in front of it
+  EXPECT_LT((after - before).tail<2>().norm(), 0.01);  // still in hand: neither dropped nor pushed aside
   EXPECT_GT(state.belt_position_mm[1], 10.0);
   EXPECT_GT(max_belt_current_mA, 100.0);  // the belts pull a load: more than their running friction
 }

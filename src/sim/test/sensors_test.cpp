@@ -78,7 +78,9 @@ TEST(PalmCamera, SameSeedSameCloud) {
   ASSERT_EQ(b.palm_camera().capture(fb), perception::DepthCameraStatus::kOk);
   for (std::size_t i = 0; i < fa.cloud.size(); ++i) {
     ASSERT_EQ(fa.cloud.is_finite(i), fb.cloud.is_finite(i)) << i;
-    if (fa.cloud.is_finite(i)) ASSERT_EQ(fa.cloud.z[i], fb.cloud.z[i]) << i;
+    if (fa.cloud.is_finite(i)) {
+      ASSERT_EQ(fa.cloud.z[i], fb.cloud.z[i]) << i;
+    }
   }
 }
 

@@ -86,11 +86,15 @@ TEST(World, SameSeedSameStateAfterManySteps) {
 }
 
 TEST(World, BottlesStandStillOnTheStoragePalletForTenSeconds) {
-  World world(testing::default_scenario());
+  // The contact model itself, without sleeping: every step solves the bottles' contacts.
+  Scenario scenario = testing::default_scenario();
+  scenario.sleep = false;
+  World world(scenario);
   const std::string bottle = world.scenario().goods.front().name;
   const std::string last = world.scenario().goods.back().name;
   const Eigen::Isometry3d T0 = world.T_world_body(bottle), T0_last = world.T_world_body(last);
   world.step_for(10.0);
+  EXPECT_EQ(world.asleep_count(), 0);
   const Eigen::Isometry3d T1 = world.T_world_body(bottle), T1_last = world.T_world_body(last);
   EXPECT_LT((T1.translation() - T0.translation()).norm(), 1e-3);
   EXPECT_LT((T1_last.translation() - T0_last.translation()).norm(), 1e-3);
@@ -98,6 +102,57 @@ TEST(World, BottlesStandStillOnTheStoragePalletForTenSeconds) {
   EXPECT_GT(T1.linear().col(2).z(), std::cos(0.01));
   const mjtNum* v = world.data()->qvel + world.model()->jnt_dofadr[world.model()->body_jntadr[world.body_id(bottle)]];
   EXPECT_LT(Eigen::Vector3d(v[0], v[1], v[2]).norm(), 1e-3);
+}
+
+TEST(World, GoodsAtRestFallAsleepWhereThePhysicsRestsThem) {
+  Scenario awake_scenario = testing::default_scenario();
+  awake_scenario.sleep = false;
+  World sleeping(testing::default_scenario()), awake(awake_scenario);
+  sleeping.step_for(1.0);
+  awake.step_for(1.0);
+  // 24 bottles and the half pallet on the forks.
+  EXPECT_EQ(sleeping.asleep_count(), 25);
+  for (const GoodsSpec& g : sleeping.scenario().goods) {
+    EXPECT_TRUE(sleeping.asleep(g.name)) << g.name;
+    EXPECT_LT((sleeping.T_world_body(g.name).translation() - awake.T_world_body(g.name).translation()).norm(), 1e-4)
+        << g.name;
+  }
+  // Asleep, a body keeps its pose exactly.
+  const std::string bottle = sleeping.scenario().goods.front().name;
+  const Eigen::Vector3d p = sleeping.T_world_body(bottle).translation();
+  sleeping.step_for(0.5);
+  EXPECT_EQ(sleeping.T_world_body(bottle).translation(), p);
+}
+
+// A bottle dropped across two sleeping bottles lands on them, as without sleeping: a mover wakes
+// the sleepers before it reaches them, so they are never passed through.
+TEST(World, ADroppedBottleWakesTheSleepingBottlesItLandsOn) {
+  Scenario scenario = testing::default_scenario();
+  scenario.goods.push_back({.name = "dropped", .type = GoodsType::kBottle, .p_world_bottom = {3.0, 3.0, 0.0}, .where = "test"});
+  Scenario awake_scenario = scenario;
+  awake_scenario.sleep = false;
+  World sleeping(scenario), awake(awake_scenario);
+  sleeping.step_for(1.0);
+  awake.step_for(1.0);
+  ASSERT_TRUE(sleeping.asleep(scenario.goods[0].name));
+  // Lying along the row over goods 0 and 1 (0.1 m apart), 1 cm above their tops.
+  const Eigen::Vector3d a = sleeping.T_world_body(scenario.goods[0].name).translation();
+  const Eigen::Vector3d b = sleeping.T_world_body(scenario.goods[1].name).translation();
+  const GoodsShape shape = goods_shape(GoodsType::kBottle);
+  Eigen::Isometry3d T_world_dropped = Eigen::Isometry3d::Identity();
+  T_world_dropped.translation() = 0.5 * (a + b) + Eigen::Vector3d(0, 0, 0.5 * shape.height_m + shape.radius_m + 0.01);
+  T_world_dropped.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), b - a).toRotationMatrix();
+  sleeping.set_free_body_pose("dropped", T_world_dropped);
+  awake.set_free_body_pose("dropped", T_world_dropped);
+  sleeping.step_for(0.1);
+  EXPECT_FALSE(sleeping.asleep(scenario.goods[0].name));
+  sleeping.step_for(0.9);
+  awake.step_for(1.0);
+  const double z_sleeping = sleeping.T_world_body("dropped").translation().z();
+  const double z_awake = awake.T_world_body("dropped").translation().z();
+  std::cout << "dropped bottle at z " << z_sleeping << " m (sleeping), " << z_awake << " m (no sleeping)\n";
+  EXPECT_GT(z_sleeping, a.z() + 0.5 * shape.height_m);  // on the tops, not through them
+  EXPECT_NEAR(z_sleeping, z_awake, 0.003);
 }
 
 TEST(World, ArmHoldsAPositionCommandAgainstGravity) {
