@@ -1,0 +1,8 @@
+apple_add_library(mission
+  SOURCES config.cpp target.cpp pick_place.cpp
+  DEPS apple::core apple::robot apple::control apple::grasp apple::gripper apple::perception
+  PRIVATE_DEPS fmt::fmt)
+apple_add_library(mission_sim SOURCES sim_runner.cpp DEPS apple::mission apple::sim PRIVATE_DEPS fmt::fmt)
+
+apple_add_test(mission_sim_pick_test SOURCES test/sim_pick_test.cpp DEPS apple::mission_sim)
+apple_add_test(mission_target_test SOURCES test/target_test.cpp DEPS apple::mission)

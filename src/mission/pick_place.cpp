@@ -1,0 +1,590 @@
+#include "apple/mission/pick_place.hpp"
+
+#include <fmt/core.h>
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "apple/control/task_library.hpp"
+
+namespace apple::mission {
+namespace {
+
+using control::LinkAxis;
+using control::LinkPoint;
+using control::ModelCapsule;
+
+/// Link capsules that can reach goods and the truck: links 3 to 7 and the gripper body.
+constexpr std::array<int, 6> kGuardedCapsules = {3, 4, 5, 6, 7, 8};
+
+// Velvet Fingers 2 geometry in the palm frame (models/apple/apple_iiwa14_vf2.xml): finger pivots at
+// x = 0.121 m, y = +-0.016 m; the pad surface 0.014 m inside the phalanx line; the palm body ends at
+// x = 0.12 m.
+constexpr double kPivotX = 0.121;
+constexpr double kPivotY = 0.016;
+constexpr double kPadOffset = 0.014;
+// The pads give under the holding current: the held bottle sits 0.005 m deeper into them than
+// rigid geometry says (measured in simulation at 1200 mA, mission_sim_pick_test).
+constexpr double kPadCompression = 0.005;
+constexpr double kPalmFront = 0.12;
+
+/// Where the axis of a cylinder of `radius` held between proximal pads at opening `theta` lies on
+/// the palm x axis: the pad line at distance radius from the axis, cos θ (x - x_p) + y_p sin θ =
+/// r + δ; clamped in front of the palm body.
+double held_axis_x(double radius, double theta) {
+  const double c = std::cos(theta);
+  const double front = kPalmFront + radius;
+  if (c < 1e-3) return front;
+  return std::max(front, kPivotX + (radius + kPadOffset - kPadCompression - kPivotY * std::sin(theta)) / c);
+}
+
+/// Spheres along the fully open fingers (0 rad: straight out along the palm's ±y from the pivots),
+/// on the palm link: 6 per finger every 0.025 m to the tip at 0.15 m, 0.014 m in radius round the
+/// phalanx's mid-line (0.022 m from its back to the pad face). They cover the phalanx's thickness,
+/// not its 0.064 m height: enough against the sides of upright goods, which is what they guard.
+constexpr int kSpheresPerFinger = 6;
+constexpr double kFingerReach = 0.3;  // m: goods farther from the target than this stay clear of the open fingers
+constexpr double kFingerSphereRadius = 0.014;
+constexpr double kFingerSphereStep = 0.025;
+constexpr double kPhalanxLength = 0.075;
+
+std::array<control::LinkSphere, 2 * kSpheresPerFinger> open_finger_spheres(int palm_link) {
+  std::array<control::LinkSphere, 2 * kSpheresPerFinger> spheres;
+  for (int i = 0; i < kSpheresPerFinger; ++i) {
+    const double along = 2.0 * kPhalanxLength - 0.01 - kFingerSphereStep * (kSpheresPerFinger - 1 - i);
+    for (int side = 0; side < 2; ++side) {
+      const double sign = side == 0 ? 1.0 : -1.0;
+      spheres[static_cast<std::size_t>(2 * i + side)] = {
+          .link = palm_link, .center_link = Eigen::Vector3d(kPivotX + 0.003, sign * (kPivotY + along), 0.0), .radius = kFingerSphereRadius};
+    }
+  }
+  return spheres;
+}
+
+/// An upright cylinder as the box round it whose x axis is the horizontal `facing` direction: its
+/// face towards the approaching fingers is exactly at the cylinder's surface.
+Box facing_box(const Eigen::Vector3d& base, double height, double radius, const Eigen::Vector3d& facing) {
+  Box box;
+  box.T_frame_box.linear() << facing.x(), -facing.y(), 0.0, facing.y(), facing.x(), 0.0, 0.0, 0.0, 1.0;
+  box.T_frame_box.translation() = base + Eigen::Vector3d(0.0, 0.0, 0.5 * height);
+  box.half_extents = Eigen::Vector3d(radius, radius, 0.5 * height);
+  return box;
+}
+
+Capsule upright_capsule(const Eigen::Vector3d& base, double height, double radius) {
+  return {.a = base, .b = base + Eigen::Vector3d(0.0, 0.0, height), .radius = radius};
+}
+
+Reason reason_of(gripper::GraspFailure failure) {
+  switch (failure) {
+    case gripper::GraspFailure::kNothingInside: return Reason::kNothingInside;
+    case gripper::GraspFailure::kSlipped: return Reason::kSlipped;
+    case gripper::GraspFailure::kOverCurrent: return Reason::kOverCurrent;
+    case gripper::GraspFailure::kTimeout: return Reason::kGripperTimeout;
+    case gripper::GraspFailure::kBadState:
+    case gripper::GraspFailure::kNone: return Reason::kDriverFault;
+  }
+  return Reason::kDriverFault;
+}
+
+std::string point_text(const Eigen::Vector3d& p) { return fmt::format("({:.3f}, {:.3f}, {:.3f})", p.x(), p.y(), p.z()); }
+
+}  // namespace
+
+const char* to_string(Phase phase) {
+  switch (phase) {
+    case Phase::kSensing: return "sensing";
+    case Phase::kCapture: return "capture";
+    case Phase::kPreGrasp: return "pre_grasp";
+    case Phase::kApproach: return "approach";
+    case Phase::kGrasp: return "grasp";
+    case Phase::kLift: return "lift";
+    case Phase::kTransfer: return "transfer";
+    case Phase::kPlace: return "place";
+    case Phase::kRelease: return "release";
+    case Phase::kRetreat: return "retreat";
+    case Phase::kDone: return "done";
+  }
+  return "unknown";
+}
+
+const char* to_string(DoneReason reason) {
+  switch (reason) {
+    case DoneReason::kNone: return "none";
+    case DoneReason::kPicksReached: return "picks_reached";
+    case DoneReason::kNothingPickable: return "nothing_pickable";
+    case DoneReason::kTooManyFailures: return "too_many_failures";
+    case DoneReason::kPatternFull: return "pattern_full";
+  }
+  return "unknown";
+}
+
+PickPlaceMission::PickPlaceMission(const robot::Model& model, const MissionConfig& config)
+    : model_(model),
+      config_(config),
+      palm_link_(model.link_index("palm")),
+      shoulder_link_(model.link_index("iiwa_link_2")),
+      palm_{.link = palm_link_},
+      controller_(model, {.period = config.motion.control_period_s}),
+      kinematics_(model),
+      executor_(config.gripper),
+      qd_max_(model.velocity_limits()) {
+  const MotionConfig& m = config_.motion;
+  if (!(m.control_period_s > 0.0)) {
+    throw std::invalid_argument(fmt::format("MissionConfig: control_period_s {} s must be positive", m.control_period_s));
+  }
+  if (m.q_sensing.size() != model.dof()) {
+    throw std::invalid_argument(fmt::format("MissionConfig: q_sensing has {} values, the arm {} joints", m.q_sensing.size(), model.dof()));
+  }
+  for (int j = 0; j < model.dof(); ++j) {
+    if (m.q_sensing[j] < model.limits(j).lower || m.q_sensing[j] > model.limits(j).upper) {
+      throw std::invalid_argument(fmt::format("MissionConfig: q_sensing[{}] = {} rad is outside [{}, {}]", j, m.q_sensing[j],
+                                              model.limits(j).lower, model.limits(j).upper));
+    }
+  }
+  if (config_.pattern.rows < 1 || config_.pattern.columns < 1) {
+    throw std::invalid_argument(fmt::format("MissionConfig: layer pattern {} x {} is empty", config_.pattern.rows, config_.pattern.columns));
+  }
+  robot::forward_kinematics(model, m.q_sensing, kinematics_);
+  slots_ = layer_slots(config_.pattern, kinematics_.T_root_link[static_cast<std::size_t>(model.link_index("iiwa_link_0"))].translation());
+  out_.arm.qd = robot::JointVector::Zero(model.dof());
+}
+
+Eigen::Isometry3d PickPlaceMission::T_base_palm(const robot::JointVector& q) {
+  robot::forward_kinematics(model_, q, kinematics_);
+  return kinematics_.T_root_link[static_cast<std::size_t>(palm_link_)];
+}
+
+double PickPlaceMission::move_error(const robot::JointVector& q) {
+  robot::forward_kinematics(model_, q, kinematics_);
+  return (kinematics_.T_root_link[static_cast<std::size_t>(move_point_.link)] * move_point_.p_link - move_target_).norm();
+}
+
+void PickPlaceMission::add_safety(bool with_storage_goods, bool with_open_fingers) {
+  const SafetyConfig& s = config_.safety;
+  const control::TaskDynamics obstacle{.gain = s.obstacle_gain};
+  controller_.add(std::make_unique<control::JointPositionLimits>(s.joint_limit_margin_rad), 0);
+  controller_.add(std::make_unique<control::JointVelocityLimits>(s.velocity_scale), 0);
+  const Plane floor = Plane::through(Eigen::Vector3d(0.0, 0.0, s.floor_z_m), Eigen::Vector3d::UnitZ());
+  const Plane truck = Plane::through(Eigen::Vector3d(s.truck_front_x_m, 0.0, 0.0), -Eigen::Vector3d::UnitX());
+  for (int capsule : kGuardedCapsules) {
+    controller_.add(std::make_unique<control::ObstacleDistance>(ModelCapsule{capsule}, floor, s.floor_margin_m), 0, obstacle);
+    controller_.add(std::make_unique<control::ObstacleDistance>(ModelCapsule{capsule}, truck, s.truck_margin_m), 0, obstacle);
+    if (with_storage_goods) {
+      for (const Capsule& goods : storage_goods_) {
+        controller_.add(std::make_unique<control::ObstacleDistance>(ModelCapsule{capsule}, goods, s.goods_margin_m), 0, obstacle);
+      }
+      for (const Sphere& lying : lying_goods_) {
+        controller_.add(std::make_unique<control::ObstacleDistance>(ModelCapsule{capsule}, lying, s.goods_margin_m), 0, obstacle);
+      }
+    }
+    for (std::size_t i = 0; i < std::min(next_slot_, slots_.size()); ++i) {
+      const Capsule placed = upright_capsule(slots_[i], s.placed_height_m, s.placed_radius_m);
+      controller_.add(std::make_unique<control::ObstacleDistance>(ModelCapsule{capsule}, placed, s.goods_margin_m), 0, obstacle);
+    }
+  }
+  // The fingers are not in the capsule model: spheres along the open fingers keep them off the
+  // neighbours of the target.
+  if (!with_open_fingers) return;
+  for (const control::LinkSphere& sphere : open_finger_spheres(palm_link_)) {
+    for (const Box& box : neighbour_boxes_) {
+      controller_.add(std::make_unique<control::ObstacleDistance>(sphere, box, s.finger_margin_m), 0, obstacle);
+    }
+  }
+}
+
+void PickPlaceMission::add_posture() {
+  controller_.add(std::make_unique<control::Posture>(config_.motion.q_work), 3, {.gain = config_.motion.posture_gain});
+}
+
+void PickPlaceMission::build_stack(Phase phase, const MissionInput& input) {
+  const MotionConfig& m = config_.motion;
+  controller_.clear();
+  // The storage goods matter wherever the arm may be near the storage pallet; the open fingers
+  // from the first waypoint until they close (and on the way out of a failed attempt).
+  const bool open_hand_near_goods = phase == Phase::kPreGrasp || phase == Phase::kApproach ||
+                                    (phase == Phase::kRetreat && !holding_object_ && next_slot_ == placed_before_attempt_);
+  add_safety(phase == Phase::kPreGrasp || phase == Phase::kApproach || phase == Phase::kGrasp ||
+                 phase == Phase::kLift || phase == Phase::kSensing || phase == Phase::kRetreat,
+             open_hand_near_goods);
+  const Eigen::Isometry3d T = T_base_palm(input.arm.q);
+  const LinkPoint palm_origin{palm_link_, Eigen::Vector3d::Zero()};
+  const control::TaskDynamics move{.gain = m.move_gain, .max_rate = m.move_max_rate};
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  const auto add_move = [&](LinkPoint point, const Eigen::Vector3d& target) {
+    move_point_ = point;
+    move_target_ = target;
+    controller_.add(std::make_unique<control::PointPosition>(point, target), 1, move);
+  };
+  switch (phase) {
+    case Phase::kSensing:
+      controller_.add(std::make_unique<control::Posture>(m.q_sensing), 1, {.gain = m.sensing_gain, .max_rate = m.sensing_max_rate});
+      return;
+    case Phase::kPreGrasp: {
+      // Orientation first (level 1), position below it (level 2): turning the palm level while it
+      // travels otherwise runs the wrist into its joint limits. The open fingers are kept off the
+      // goods by their spheres (level 0, add_safety) and off the target below.
+      move_point_ = palm_origin;
+      move_target_ = pre_grasp_;
+      controller_.add(std::make_unique<control::PointPosition>(palm_origin, move_target_), 2, move);
+      const Line axis{interval_.object.base, interval_.object.axis};
+      controller_.add(std::make_unique<control::AxisTowardsLine>(LinkAxis{palm_link_, palm_.approach_axis}, palm_origin, axis,
+                                                                 interval_.approach_half_angle - config_.aim.inside_angle),
+                      1, move);
+      controller_.add(std::make_unique<control::AxisInCone>(LinkAxis{palm_link_, palm_.vertical_axis}, interval_.object.axis,
+                                                            interval_.vertical_half_angle - config_.aim.inside_angle),
+                      1, move);
+      // The target itself keeps the gripper body (and so the open fingers) clear on the way.
+      const Capsule target{.a = interval_.object.base,
+                           .b = interval_.object.base + interval_.object.height * interval_.object.axis,
+                           .radius = interval_.object.radius};
+      controller_.add(std::make_unique<control::ObstacleDistance>(ModelCapsule{kGuardedCapsules.back()}, target,
+                                                                  config_.target.pre_grasp_clearance_m),
+                      0, {.gain = config_.safety.obstacle_gain});
+      const Box target_box = facing_box(interval_.object.base, interval_.object.height, interval_.object.radius, approach_);
+      for (const control::LinkSphere& sphere : open_finger_spheres(palm_link_)) {
+        controller_.add(std::make_unique<control::ObstacleDistance>(sphere, target_box, config_.target.pre_grasp_clearance_m), 0,
+                        {.gain = config_.safety.obstacle_gain});
+      }
+      break;
+    }
+    case Phase::kApproach:
+    case Phase::kGrasp:
+      (void)grasp::add_tasks(controller_, interval_, palm_, 1, {.gain = m.interval_gain, .max_rate = m.interval_max_rate}, config_.aim);
+      break;
+    case Phase::kLift:
+      add_move(palm_origin, T.translation() + m.lift_height_m * up);
+      controller_.add(std::make_unique<control::AxisInCone>(LinkAxis{palm_link_, object_axis_in_palm_}, up, 0.04), 1, move);
+      break;
+    case Phase::kTransfer:
+      add_move(LinkPoint{palm_link_, object_base_in_palm_}, slots_[next_slot_] + m.transfer_clearance_m * up);
+      controller_.add(std::make_unique<control::AxisInCone>(LinkAxis{palm_link_, object_axis_in_palm_}, up, 0.04), 1, move);
+      break;
+    case Phase::kPlace:
+    case Phase::kRelease: {
+      grasp::PlacementInterval placement{.slot = slots_[next_slot_],
+                                         .object_base_in_palm = object_base_in_palm_,
+                                         .object_axis_in_palm = object_axis_in_palm_};
+      (void)grasp::add_tasks(controller_, placement, palm_, 1, {.gain = m.place_gain, .max_rate = m.place_max_rate}, config_.place_aim);
+      break;
+    }
+    case Phase::kRetreat:
+      add_move(palm_origin, retreat_target_);
+      controller_.add(std::make_unique<control::AxisInCone>(LinkAxis{palm_link_, Eigen::Vector3d::UnitZ()}, up, 0.1), 1, move);
+      break;
+    case Phase::kCapture:
+    case Phase::kDone:
+      return;
+  }
+  add_posture();
+}
+
+void PickPlaceMission::enter(Phase phase, const MissionInput& input, std::string event) {
+  phase_ = phase;
+  phase_changed_ = true;
+  phase_start_s_ = input.now_s;
+  inside_since_s_ = -1.0;
+  event_ = std::move(event);
+  build_stack(phase, input);
+}
+
+void PickPlaceMission::fail_attempt(Reason reason, std::string text, const MissionInput& input) {
+  ++attempts_;
+  ++consecutive_failures_;
+  failed_object_ = target_center_;
+  incidents_.push_back({.reason = reason, .text = text, .time_s = input.now_s, .object_in_base = target_center_, .skipped = false});
+  if (attempts_ >= config_.max_attempts_per_object) {
+    skipped_objects_.push_back(target_center_);
+    incidents_.push_back({.reason = reason,
+                          .text = fmt::format("given up after {} attempts", attempts_),
+                          .time_s = input.now_s,
+                          .object_in_base = target_center_,
+                          .skipped = true});
+  }
+  holding_object_ = false;
+  executor_.open();  // from failed (UT: zero current already) or holding: release and open
+  const Eigen::Isometry3d T = T_base_palm(input.arm.q);
+  retreat_target_ = T.translation() - config_.motion.retreat_back_m * T.linear().col(0) +
+                    config_.motion.retreat_up_m * Eigen::Vector3d::UnitZ();
+  enter(Phase::kRetreat, input, fmt::format("attempt failed: {} ({}); retreat and detect again", to_string(reason), text));
+}
+
+void PickPlaceMission::detect_and_choose(const MissionInput& input) {
+  const perception::DepthFrame& frame = *input.frame;
+  detection_ = perception::detect_objects(frame.cloud, frame.T_base_camera, config_.detector, detector_workspace_);
+  out_.detected = true;
+
+  // Knocked-over goods: skipped with their reason, and kept as obstacles.
+  lying_goods_.clear();
+  for (const perception::RejectedCluster& rejected : detection_.rejected) {
+    if (rejected.verdict != perception::ClusterVerdict::kTilted && rejected.verdict != perception::ClusterVerdict::kNotRound) continue;
+    lying_goods_.push_back({.center = rejected.mean, .radius = 0.5 * config_.safety.placed_height_m});
+    const bool known = std::any_of(skipped_objects_.begin(), skipped_objects_.end(), [&](const Eigen::Vector3d& p) {
+      return (p - rejected.mean).head<2>().norm() < 0.1;
+    });
+    if (!known) {
+      skipped_objects_.push_back(rejected.mean);
+      incidents_.push_back({.reason = Reason::kLying,
+                            .text = fmt::format("cluster of {} points is {}", rejected.points, perception::to_string(rejected.verdict)),
+                            .time_s = input.now_s,
+                            .object_in_base = rejected.mean,
+                            .skipped = true});
+    }
+  }
+  if (detection_.status != perception::DetectionStatus::kFound) {
+    done_reason_ = DoneReason::kNothingPickable;
+    enter(Phase::kDone, input, fmt::format("detection: {}; nothing to pick", perception::to_string(detection_.status)));
+    return;
+  }
+  robot::forward_kinematics(model_, input.arm.q, kinematics_);
+  const Eigen::Vector3d shoulder = kinematics_.T_root_link[static_cast<std::size_t>(shoulder_link_)].translation();
+  const std::vector<Candidate> candidates =
+      rank_targets(detection_.cylinders, shoulder, skipped_objects_, config_.interval, config_.target);
+  for (const Candidate& c : candidates) {
+    // Blocked and facing-away objects may become pickable once their neighbours are gone: not
+    // skipped for good, only counted in the event.
+    if (c.reason == Reason::kNone || c.reason == Reason::kBlocked || c.reason == Reason::kFacingAway) continue;
+    const Eigen::Vector3d& p = detection_.cylinders[static_cast<std::size_t>(c.index)].center;
+    skipped_objects_.push_back(p);
+    incidents_.push_back({.reason = c.reason, .text = c.text, .time_s = input.now_s, .object_in_base = p, .skipped = true});
+  }
+  if (candidates.empty() || candidates.front().reason != Reason::kNone) {
+    done_reason_ = DoneReason::kNothingPickable;
+    enter(Phase::kDone, input, fmt::format("{} objects detected, none pickable", detection_.cylinders.size()));
+    return;
+  }
+  const Candidate& chosen = candidates.front();
+  const perception::DetectedCylinder& cylinder = detection_.cylinders[static_cast<std::size_t>(chosen.index)];
+  if (!failed_object_ || (*failed_object_ - cylinder.center).head<2>().norm() > config_.target.same_object_m) attempts_ = 0;
+  target_center_ = cylinder.center;
+  approach_ = chosen.approach;
+
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(cylinder.covariance);
+  const Cylinder object{.base = cylinder.center - 0.5 * cylinder.height * cylinder.axis,
+                        .axis = cylinder.axis,
+                        .radius = cylinder.radius,
+                        .height = cylinder.height};
+  grasp::CylinderIntervalConfig interval = config_.interval;
+  interval.sector = chosen.sector;
+  interval_ = grasp::make_cylinder_interval(object, std::max(0.0, eigen.eigenvalues()[1]), interval);
+
+  storage_goods_.clear();
+  neighbour_boxes_.clear();
+  placed_before_attempt_ = next_slot_;
+  for (std::size_t i = 0; i < detection_.cylinders.size(); ++i) {
+    const perception::DetectedCylinder& other = detection_.cylinders[i];
+    if (static_cast<int>(i) == chosen.index || (other.center - cylinder.center).head<2>().norm() > 2.0 * config_.target.neighbour_radius_m) continue;
+    const Eigen::Vector3d other_base = other.center - 0.5 * other.height * other.axis;
+    storage_goods_.push_back(upright_capsule(other_base, other.height, other.radius + 0.005));
+    if ((other.center - cylinder.center).head<2>().norm() < kFingerReach) {
+      neighbour_boxes_.push_back(facing_box(other_base, other.height, other.radius + 0.003, approach_));
+    }
+  }
+  const double mid = 0.5 * (interval_.axial_low + interval_.axial_high);
+  pre_grasp_ = interval_.object.base + mid * interval_.object.axis +
+               (interval_.outer_radius + config_.target.pre_grasp_distance_m) * approach_;
+  enter(Phase::kPreGrasp, input,
+        fmt::format("{} objects detected; target at {} r {:.3f} m, approach from {:.0f} deg (sector +-{:.0f} deg), "
+                    "wrist reach {:.2f} m, attempt {}",
+                    detection_.cylinders.size(), point_text(cylinder.center), cylinder.radius,
+                    std::atan2(approach_.y(), approach_.x()) * 180.0 / M_PI, chosen.sector.half_angle * 180.0 / M_PI,
+                    chosen.wrist_reach_m, attempts_ + 1));
+}
+
+void PickPlaceMission::run_controller(const robot::JointVector& q) {
+  controller_result_ = controller_.tick(q);
+  out_.controller_ticked = true;
+  if (controller_result_.status == control::TickStatus::kBadTask) {
+    out_.arm.qd.setZero();
+    controller_fault_ = true;
+    return;
+  }
+  out_.arm.qd = controller_result_.qdot.cwiseMax(-qd_max_).cwiseMin(qd_max_);
+}
+
+const MissionOutput& PickPlaceMission::tick(const MissionInput& input) {
+  const MotionConfig& m = config_.motion;
+  out_.request_frame = false;
+  out_.detected = false;
+  out_.controller_ticked = false;
+  phase_changed_ = false;
+  out_.arm.mode = robot::ArmCommandMode::kVelocity;
+  out_.arm.qd.setZero(model_.dof());
+  if (first_tick_) {
+    first_tick_ = false;
+    cycle_start_s_ = input.now_s;
+    executor_.open();
+    enter(Phase::kSensing, input, "to the sensing pose");
+  }
+  grasp_tick_ = executor_.tick(input.now_s, input.gripper);
+  out_.gripper = grasp_tick_.command;
+  if (grasp_tick_.phase == gripper::GraspPhase::kIdle) {
+    // The executor relaxes the motor when idle; the mission holds the fingers open instead, so they
+    // do not swing closed while the arm moves.
+    out_.gripper = {.mode = gripper::OpeningMode::kPosition, .opening_current_mA = config_.gripper.opening_current_mA,
+                    .opening_rad = 0.0, .belt_velocity_mm_s = {}};
+  }
+  const robot::JointVector& q = input.arm.q;
+  const double elapsed = input.now_s - phase_start_s_;
+  const bool gripper_failed = grasp_tick_.phase == gripper::GraspPhase::kFailed;
+
+  switch (phase_) {
+    case Phase::kSensing: {
+      run_controller(q);
+      const bool arrived = (q - m.q_sensing).cwiseAbs().maxCoeff() < m.sensing_tolerance_rad &&
+                           input.arm.qd.cwiseAbs().maxCoeff() < m.settle_speed_rad_s;
+      if (gripper_failed) executor_.open();
+      if (arrived && grasp_tick_.phase == gripper::GraspPhase::kIdle) {
+        enter(Phase::kCapture, input, "capture the palm depth frame");
+      }
+      break;
+    }
+    case Phase::kCapture:
+      if (input.frame == nullptr) {
+        out_.request_frame = true;
+      } else {
+        detect_and_choose(input);
+      }
+      break;
+    case Phase::kPreGrasp:
+      run_controller(q);
+      // Oriented (level 1 met) and near the point (level 2): the interval takes it from there.
+      if (move_error(q) < config_.target.waypoint_tolerance_m && controller_result_.level_violation.size() > 1 &&
+          controller_result_.level_violation[1] < 1e-3) {
+        enter(Phase::kApproach, input, "at the pre-grasp point; enter the grasp interval");
+      } else if (elapsed > m.move_timeout_s) {
+        fail_attempt(Reason::kMotionTimeout, fmt::format("pre-grasp not reached in {:.1f} s ({:.3f} m off)", elapsed, move_error(q)),
+                     input);
+      }
+      break;
+    case Phase::kApproach: {
+      run_controller(q);
+      const grasp::Membership inside = grasp::check(interval_, palm_, T_base_palm(q));
+      if (inside.inside) {
+        if (inside_since_s_ < 0.0) inside_since_s_ = input.now_s;
+        if (input.now_s - inside_since_s_ >= m.inside_hold_s) {
+          executor_.grasp();
+          grasp_start_s_ = input.now_s;
+          enter(Phase::kGrasp, input, "palm inside the grasp interval: smart grasp");
+        }
+      } else {
+        inside_since_s_ = -1.0;
+        if (elapsed > m.approach_timeout_s) {
+          fail_attempt(Reason::kApproachTimeout, fmt::format("{} by {:.3f} after {:.1f} s", inside.worst, -inside.worst_margin, elapsed), input);
+        }
+      }
+      break;
+    }
+    case Phase::kGrasp:
+      run_controller(q);
+      if (grasp_tick_.phase == gripper::GraspPhase::kHolding) {
+        holding_s_ = input.now_s;
+        holding_object_ = true;
+        const Eigen::Isometry3d T_palm_base = T_base_palm(q).inverse();
+        Eigen::Vector3d base = T_palm_base * interval_.object.base;
+        base.x() = held_axis_x(interval_.object.radius, input.gripper.opening_rad);
+        base.y() = 0.0;
+        object_base_in_palm_ = base;
+        object_axis_in_palm_ = T_palm_base.linear() * interval_.object.axis;
+        enter(Phase::kLift, input,
+              fmt::format("holding after {:.2f} s ({}, belts {:.0f} mm); lift", input.now_s - grasp_start_s_,
+                          grasp_tick_.enveloping ? "enveloping" : "pinch", grasp_tick_.belt_travel_mm));
+      } else if (gripper_failed) {
+        fail_attempt(reason_of(grasp_tick_.failure), fmt::format("grasp {}", gripper::to_string(grasp_tick_.failure)), input);
+      }
+      break;
+    case Phase::kLift:
+    case Phase::kTransfer:
+    case Phase::kPlace: {
+      run_controller(q);
+      if (gripper_failed) {
+        fail_attempt(reason_of(grasp_tick_.failure), fmt::format("{} during {}", gripper::to_string(grasp_tick_.failure), to_string(phase_)), input);
+        break;
+      }
+      const Eigen::Isometry3d T = T_base_palm(q);
+      bool reached = false;
+      if (phase_ == Phase::kPlace) {
+        const grasp::PlacementInterval placement{.slot = slots_[next_slot_],
+                                                 .object_base_in_palm = object_base_in_palm_,
+                                                 .object_axis_in_palm = object_axis_in_palm_};
+        reached = grasp::check(placement, palm_, T).inside;
+      } else {
+        reached = move_error(q) < m.move_tolerance_m;
+      }
+      if (reached) {
+        if (phase_ == Phase::kLift) {
+          enter(Phase::kTransfer, input, fmt::format("lifted; transfer to slot {} at {}", next_slot_, point_text(slots_[next_slot_])));
+        } else if (phase_ == Phase::kTransfer) {
+          enter(Phase::kPlace, input, "over the slot; place");
+        } else {
+          executor_.release();
+          enter(Phase::kRelease, input, "in the placement interval; release");
+        }
+      } else if (elapsed > m.move_timeout_s) {
+        fail_attempt(Reason::kMotionTimeout, fmt::format("{} did not converge in {:.1f} s", to_string(phase_), elapsed), input);
+      }
+      break;
+    }
+    case Phase::kRelease:
+      run_controller(q);
+      if (grasp_tick_.phase == gripper::GraspPhase::kIdle) {
+        holding_object_ = false;
+        picks_.push_back({.start_s = cycle_start_s_,
+                          .holding_s = holding_s_,
+                          .end_s = 0.0,
+                          .grasp_duration_s = holding_s_ - grasp_start_s_,
+                          .attempts = attempts_ + 1,
+                          .object_in_base = target_center_,
+                          .slot_in_base = slots_[next_slot_],
+                          .enveloping = grasp_tick_.enveloping});
+        ++next_slot_;
+        consecutive_failures_ = 0;
+        attempts_ = 0;
+        failed_object_.reset();
+        const Eigen::Isometry3d T = T_base_palm(q);
+        retreat_target_ = T.translation() - m.retreat_back_m * T.linear().col(0) + m.retreat_up_m * Eigen::Vector3d::UnitZ();
+        enter(Phase::kRetreat, input, fmt::format("released on slot {}; retreat", next_slot_ - 1));
+      } else if (gripper_failed) {
+        fail_attempt(reason_of(grasp_tick_.failure), "release failed", input);
+      }
+      break;
+    case Phase::kRetreat: {
+      run_controller(q);
+      const bool reached = move_error(q) < m.move_tolerance_m;
+      if (gripper_failed) executor_.open();
+      if (reached || elapsed > m.move_timeout_s) {
+        if (!picks_.empty() && picks_.back().end_s == 0.0) picks_.back().end_s = input.now_s;
+        if (static_cast<int>(picks_.size()) >= config_.picks) {
+          done_reason_ = DoneReason::kPicksReached;
+          enter(Phase::kDone, input, fmt::format("{} picks placed", picks_.size()));
+        } else if (next_slot_ >= slots_.size()) {
+          done_reason_ = DoneReason::kPatternFull;
+          enter(Phase::kDone, input, "every slot of the layer is used");
+        } else if (consecutive_failures_ >= config_.max_consecutive_failures) {
+          done_reason_ = DoneReason::kTooManyFailures;
+          enter(Phase::kDone, input, fmt::format("{} failed attempts in a row", consecutive_failures_));
+        } else {
+          if (consecutive_failures_ == 0) cycle_start_s_ = input.now_s;
+          enter(Phase::kSensing, input, "to the sensing pose");
+        }
+      }
+      break;
+    }
+    case Phase::kDone:
+      if (gripper_failed) executor_.open();
+      break;
+  }
+  if (controller_fault_) {
+    controller_fault_ = false;
+    if (phase_ != Phase::kDone) {
+      fail_attempt(Reason::kControllerFault, fmt::format("bad task '{}'", controller_.name(controller_result_.bad_task)), input);
+    }
+  }
+  out_.phase_changed = phase_changed_;
+  return out_;
+}
+
+}  // namespace apple::mission
