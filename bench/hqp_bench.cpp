@@ -1,13 +1,27 @@
-// apple bench hqp: the hierarchical QP on the controller's stack shapes (include/apple/hqp/
-// example_stacks.hpp), cold and warm-started, side by side with the plain cascade (each level a
-// dense QP rebuilt from scratch, as the paper's Gurobi cascade) and the SVD oracle. The baselines
-// have no warm start: their *_warm rows repeat the cold computation.
+// apple bench hqp: the hierarchical QP, cold and warm-started, side by side with the plain cascade
+// (each level a dense QP rebuilt from scratch, as the paper's Gurobi cascade) and the SVD oracle.
+// The baselines have no warm start: their *_warm rows repeat the cold computation.
+//
+// Cases: stack_a and stack_b, the synthetic controller shapes of include/apple/hqp/
+// example_stacks.hpp; grasp, 50 stacks recorded from the closed-loop grasp of
+// src/control/test/grasp_closed_loop_test.cpp (joint limits and 12 capsule distances on level 0,
+// the grasp interval on level 1, posture on level 2) at 10 ticks along the convergence from each
+// of 5 seeded starts. A grasp call solves the next recorded stack; warm solves them in tick order
+// with one workspace, as the controller does. grasp_synthetic is make_grasp_like_stack(): a cold
+// start with many distance rows violated at once (about 20 active-set steps), the worst case.
 
 #include <benchmark/benchmark.h>
 
-#include <functional>
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <random>
 #include <string>
+#include <vector>
 
+#include "apple/control/arm_controller.hpp"
+#include "apple/control/task_library.hpp"
+#include "apple/core/distance.hpp"
 #include "apple/hqp/example_stacks.hpp"
 #include "apple/hqp/reference.hpp"
 #include "apple/hqp/solver.hpp"
@@ -16,29 +30,135 @@
 namespace apple::bench {
 namespace {
 
-void add_stack_cases(const std::string& name, const hqp::Stack& stack) {
+using Stacks = std::vector<hqp::Stack>;
+
+// The scene and tasks of grasp_closed_loop_test.cpp: a bottle on the pallet, its neighbour as a
+// capsule obstacle, the pallet top as a plane obstacle.
+const std::string kUrdfPath = std::string(APPLE_SOURCE_ROOT) + "/models/apple/apple_iiwa14.urdf";
+constexpr double kDt = 0.002;  // s
+const Eigen::Vector3d kBottleBase(0.75, -1.0, 0.144);
+constexpr double kBottleRadius = 0.033;
+constexpr double kBottleHeight = 0.25;
+const double kInnerRadius = 3.0 * kBottleRadius / std::sqrt(2.0) + 0.07;
+const double kOuterRadius = kInnerRadius + 0.04;
+constexpr double kConeHalfAngle = 0.05;
+constexpr double kAimInside = 0.004;      // m
+constexpr double kAimInsideAngle = 0.01;  // rad
+constexpr double kObstacleMargin = 0.02;  // m
+const std::vector<int> kGuardedCapsules = {3, 4, 5, 6, 7, 8};
+// Recorded ticks of each start: runs of consecutive ticks (the warm case then starts mostly from
+// the previous tick, as in the controller) at the start of the motion, half-way and converged.
+constexpr int kRecordedTicks[] = {0, 1, 2, 3, 100, 101, 102, 1000, 1001, 1002};
+constexpr int kStarts = 5;
+
+Stacks record_grasp_stacks() {
+  const robot::Model model = robot::Model::from_urdf_file(kUrdfPath);
+  const int palm = model.link_index("palm");
+  const robot::JointVector q_nominal = (robot::JointVector(7) << -0.375, 1.12, -2.42, -1.17, -1.49, 1.83, -1.36).finished();
+  const Capsule neighbour{.a = kBottleBase + Eigen::Vector3d(0.0, -0.16, 0.0),
+                          .b = kBottleBase + Eigen::Vector3d(0.0, -0.16, kBottleHeight),
+                          .radius = kBottleRadius};
+  const Plane pallet_top = Plane::through(kBottleBase, Eigen::Vector3d::UnitZ());
+
+  control::ArmController controller(model, {.period = kDt});
+  controller.add(std::make_unique<control::JointPositionLimits>(), 0);
+  controller.add(std::make_unique<control::JointVelocityLimits>(), 0);
+  for (const int capsule : kGuardedCapsules) {
+    controller.add(std::make_unique<control::ObstacleDistance>(control::ModelCapsule{capsule}, neighbour, kObstacleMargin),
+                   0, control::TaskDynamics{.gain = 20.0});
+    controller.add(std::make_unique<control::ObstacleDistance>(control::ModelCapsule{capsule}, pallet_top, kObstacleMargin),
+                   0, control::TaskDynamics{.gain = 20.0});
+  }
+  const control::LinkPoint origin{palm, Eigen::Vector3d::Zero()};
+  const control::TaskDynamics interval{.gain = 2.0, .max_rate = 1.0};
+  const Cylinder axis{.base = kBottleBase, .axis = Eigen::Vector3d::UnitZ(), .radius = 0.0, .height = kBottleHeight};
+  Cylinder inner = axis;
+  Cylinder outer = axis;
+  inner.radius = kInnerRadius + kAimInside;
+  outer.radius = kOuterRadius - kAimInside;
+  controller.add(std::make_unique<control::PointCylinder>(origin, inner, control::CylinderRelation::kOutside), 1, interval);
+  controller.add(std::make_unique<control::PointCylinder>(origin, outer, control::CylinderRelation::kInside), 1, interval);
+  controller.add(std::make_unique<control::PointBetweenPlanes>(origin, Eigen::Vector3d::UnitZ(),
+                                                               kBottleBase.z() + 0.3 * kBottleHeight + kAimInside,
+                                                               kBottleBase.z() + 0.7 * kBottleHeight - kAimInside),
+                 1, interval);
+  controller.add(std::make_unique<control::AxisTowardsLine>(control::LinkAxis{palm, Eigen::Vector3d::UnitX()}, origin,
+                                                            Line{kBottleBase, Eigen::Vector3d::UnitZ()},
+                                                            kConeHalfAngle - kAimInsideAngle),
+                 1, interval);
+  controller.add(std::make_unique<control::AxisInCone>(control::LinkAxis{palm, Eigen::Vector3d::UnitZ()},
+                                                       Eigen::Vector3d::UnitZ(), kConeHalfAngle - kAimInsideAngle),
+                 1, interval);
+  controller.add(std::make_unique<control::Posture>(q_nominal), 2, {.gain = 0.5});
+
+  robot::KinematicsData data(model);
+  auto clear_of_obstacles = [&](const robot::JointVector& q) {
+    robot::forward_kinematics(model, q, data);
+    for (const int capsule : kGuardedCapsules) {
+      const Capsule c = robot::capsule_in_root(model, data, capsule);
+      if (std::min(distance(c, neighbour).value, distance(c, pallet_top).value) < kObstacleMargin + 0.01) return false;
+    }
+    return true;
+  };
+  std::mt19937 rng(777);
+  Stacks stacks;
+  for (int start = 0; start < kStarts;) {
+    robot::JointVector q = q_nominal;
+    for (int j = 0; j < 7; ++j) {
+      q[j] = std::clamp(q[j] + std::uniform_real_distribution<double>(-0.5, 0.5)(rng), model.limits(j).lower + 0.06,
+                        model.limits(j).upper - 0.06);
+    }
+    if (!clear_of_obstacles(q)) continue;
+    ++start;
+    for (int tick = 0; tick <= kRecordedTicks[std::size(kRecordedTicks) - 1]; ++tick) {
+      const control::ArmTickResult& result = controller.tick(q);
+      if (std::find(std::begin(kRecordedTicks), std::end(kRecordedTicks), tick) != std::end(kRecordedTicks)) {
+        stacks.push_back(controller.stack());
+      }
+      q += result.qdot * kDt;
+    }
+  }
+  return stacks;
+}
+
+/// Registers `name`_cold and `name`_warm for every impl; each call solves the next stack of the
+/// sequence.
+void add_stack_cases(const std::string& name, const std::shared_ptr<const Stacks>& stacks) {
+  int max_rows = 1;
+  int max_levels = 1;
+  for (const hqp::Stack& stack : *stacks) {
+    for (const hqp::Level& level : stack.levels) max_rows = std::max(max_rows, level.rows());
+    max_levels = std::max(max_levels, static_cast<int>(stack.levels.size()));
+  }
+  const int n = stacks->front().n;
   for (const bool warm : {false, true}) {
     const std::string case_name = name + (warm ? "_warm" : "_cold");
-    add_case(case_name, "apple", [stack, warm](benchmark::State& state) {
-      hqp::HqpWorkspace workspace(stack.n, 32, static_cast<int>(stack.levels.size()));
+    add_case(case_name, "apple", [stacks, n, max_rows, max_levels, warm](benchmark::State& state) {
+      hqp::HqpWorkspace workspace(n, max_rows, max_levels);
       const hqp::SolveOptions options{.warm_start = warm};
-      (void)hqp::solve(stack, workspace, options);  // fills the warm start
+      (void)hqp::solve(stacks->back(), workspace, options);  // fills the warm start
+      std::size_t i = 0;
       for (auto _ : state) {
-        const hqp::HqpResult& result = hqp::solve(stack, workspace, options);
+        const hqp::HqpResult& result = hqp::solve((*stacks)[i], workspace, options);
         benchmark::DoNotOptimize(result.x.data());
         benchmark::ClobberMemory();
+        i = (i + 1) % stacks->size();
       }
     });
-    add_case(case_name, "cascade", [stack](benchmark::State& state) {
+    add_case(case_name, "cascade", [stacks](benchmark::State& state) {
+      std::size_t i = 0;
       for (auto _ : state) {
-        const hqp::ReferenceResult result = hqp::solve_plain_cascade(stack);
+        const hqp::ReferenceResult result = hqp::solve_plain_cascade((*stacks)[i]);
         benchmark::DoNotOptimize(result.x.data());
+        i = (i + 1) % stacks->size();
       }
     });
-    add_case(case_name, "oracle", [stack](benchmark::State& state) {
+    add_case(case_name, "oracle", [stacks](benchmark::State& state) {
+      std::size_t i = 0;
       for (auto _ : state) {
-        const hqp::ReferenceResult result = hqp::solve_reference(stack);
+        const hqp::ReferenceResult result = hqp::solve_reference((*stacks)[i]);
         benchmark::DoNotOptimize(result.x.data());
+        i = (i + 1) % stacks->size();
       }
     });
   }
@@ -47,9 +167,10 @@ void add_stack_cases(const std::string& name, const hqp::Stack& stack) {
 }  // namespace
 
 void add_hqp_cases() {
-  add_stack_cases("stack_a", hqp::make_stack_a());
-  add_stack_cases("stack_b", hqp::make_stack_b());
-  add_stack_cases("grasp", hqp::make_grasp_like_stack());
+  add_stack_cases("stack_a", std::make_shared<const Stacks>(Stacks{hqp::make_stack_a()}));
+  add_stack_cases("stack_b", std::make_shared<const Stacks>(Stacks{hqp::make_stack_b()}));
+  add_stack_cases("grasp", std::make_shared<const Stacks>(record_grasp_stacks()));
+  add_stack_cases("grasp_synthetic", std::make_shared<const Stacks>(Stacks{hqp::make_grasp_like_stack()}));
 }
 
 }  // namespace apple::bench

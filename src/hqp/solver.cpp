@@ -21,21 +21,11 @@ bool is_equality(const Impl& w, int r) { return w.lo[r] == w.hi[r]; }
 
 double bound_of(const Impl& w, int r) { return w.side[r] == kUpper ? w.hi[r] : w.lo[r]; }
 
-/// a_r . v for a vector v of size n.
-inline __attribute__((always_inline)) double row_dot(const Impl& w, int r, const double* v) {
-  const int j = w.variable[r];
-  if (j >= 0) return v[j];
-  const double* a = w.coeff.data() + static_cast<Eigen::Index>(r) * w.max_n;
-  double s = 0.0;
-  for (int i = 0; i < w.n; ++i) s += a[i] * v[i];
-  return s;
-}
+/// The value an objective row is pulled to.
+double target_of(const Impl& w, int r) { return is_equality(w, r) ? w.lo[r] : bound_of(w, r); }
 
-double* q_col(Impl& w, int c) { return w.Q.data() + static_cast<Eigen::Index>(c) * w.max_n; }
-double& r_at(Impl& w, int i, int j) { return w.R.data()[static_cast<Eigen::Index>(j) * w.max_n + i]; }
-
-/// a_r . Q(:, c)
-inline __attribute__((always_inline)) double row_dot_q(Impl& w, int r, int c) { return row_dot(w, r, q_col(w, c)); }
+/// Rows a step moves: those neither held in W nor implied by it (a_r d is zero for those).
+bool moves_with_step(Role role) { return role == Role::inactive || role == Role::objective; }
 
 void givens(double a, double b, double& c, double& s, double& r) {
   r = std::sqrt(a * a + b * b);
@@ -48,52 +38,146 @@ void givens(double a, double b, double& c, double& s, double& r) {
   s = b / r;
 }
 
+double& r_at(Impl& w, int i, int j) { return w.R.data()[static_cast<Eigen::Index>(j) * w.max_n + i]; }
+
+struct Block {
+  double alpha = 1.0;
+  int row = -1;
+  std::uint8_t side = kLower;
+};
+
+/// The active-set cascade on the workspace. kStride is the compile-time length of every vector
+/// over the variables (Impl::stride), or Eigen::Dynamic for workspaces wider than kFixedStride:
+/// with a fixed length, dot products, Q^T a and the Givens rotations unroll and vectorise.
+template <int kStride>
+class Cascade {
+ public:
+  explicit Cascade(Impl& workspace) : w(workspace) {}
+
+  /// Solves the loaded stack and writes the result, x included; returns the status (solved or
+  /// max_iterations).
+  HqpStatus run(bool warm, const SolveOptions& options);
+
+ private:
+  static constexpr int kAlignment = kStride == Eigen::Dynamic ? Eigen::Unaligned : Eigen::Aligned16;
+  using Vector = Eigen::Matrix<double, kStride, 1>;
+  using Matrix = Eigen::Matrix<double, kStride, kStride>;
+  using VectorMap = Eigen::Map<Vector, kAlignment>;
+  using ConstVectorMap = Eigen::Map<const Vector, kAlignment>;
+  using MatrixMap = Eigen::Map<Matrix, kAlignment>;
+
+  [[nodiscard]] int len() const {
+    if constexpr (kStride == Eigen::Dynamic) {
+      return w.stride;
+    } else {
+      return kStride;
+    }
+  }
+  VectorMap vec(Eigen::VectorXd& v) const { return VectorMap(v.data(), len()); }
+  ConstVectorMap coeff(int r) const { return ConstVectorMap(w.coeff.data() + static_cast<Eigen::Index>(r) * len(), len()); }
+  double* q_col(int c) const { return w.Q.data() + static_cast<Eigen::Index>(c) * len(); }
+  MatrixMap q_matrix() const { return MatrixMap(w.Q.data(), len(), len()); }
+
+  /// a_r . v
+  double row_dot(int r, Eigen::VectorXd& v) const {
+    const int j = w.variable[static_cast<std::size_t>(r)];
+    return j >= 0 ? v[j] : coeff(r).dot(vec(v));
+  }
+  /// out = Q^T a_r (the coordinates of a_r in W's range, then in its nullspace Z).
+  void project(int r, double* out) const {
+    const int j = w.variable[static_cast<std::size_t>(r)];
+    VectorMap u(out, len());
+    if (j >= 0) {
+      u = q_matrix().row(j).transpose();
+    } else {
+      u.noalias() = q_matrix().transpose().lazyProduct(coeff(r));
+    }
+  }
+
+  void rotate_q(int i, int j, double c, double s);
+  bool add_to_working_set(int r, Role new_role);
+  void remove_from_working_set(int j);
+  int collect_objective(int p);
+  void least_squares(int ns, double floor);
+  void compute_step(int p, bool regularisation);
+  Block ratio_test(int end_row, double tolerance);
+  void take_step(double alpha, int end_row);
+  bool fix_objective_signs(int p, double tolerance);
+  bool release_constraint(int p, bool regularisation, double tolerance);
+  void rebuild_working_set();
+  void freeze_level(int p, double tolerance);
+  int start_level(int p, bool warm, double tolerance);
+  void seed_working_set(int p, double tolerance);
+  void write_result(double tolerance);
+
+  Impl& w;
+};
+
 /// Q(:, i), Q(:, j) <- c Q(:, i) + s Q(:, j), -s Q(:, i) + c Q(:, j)
-void rotate_q(Impl& w, int i, int j, double c, double s) {
-  double* qi = q_col(w, i);
-  double* qj = q_col(w, j);
-  for (int t = 0; t < w.n; ++t) {
-    const double a = qi[t];
-    const double b = qj[t];
-    qi[t] = c * a + s * b;
-    qj[t] = -s * a + c * b;
+template <int kStride>
+void Cascade<kStride>::rotate_q(int i, int j, double c, double s) {
+  double* qi = q_col(i);
+  double* qj = q_col(j);
+  if constexpr (kStride != Eigen::Dynamic) {
+    VectorMap col_i(qi);
+    VectorMap col_j(qj);
+    const Vector a = col_i;
+    col_i = c * a + s * col_j;
+    col_j = c * col_j - s * a;
+  } else {
+    for (int t = 0; t < len(); ++t) {
+      const double a = qi[t];
+      const double b = qj[t];
+      qi[t] = c * a + s * b;
+      qj[t] = -s * a + c * b;
+    }
   }
 }
 
 /// Adds flat row r to W with `new_role` if it is independent of W; returns whether it was added.
-bool add_to_working_set(Impl& w, int r, Role new_role) {
+/// One Householder reflection of Z's columns turns the row's nullspace part into a multiple of
+/// Q(:, k), which becomes part of W's range: R gains the column (Q^T a)(0:k+1).
+template <int kStride>
+bool Cascade<kStride>::add_to_working_set(int r, Role new_role) {
   if (w.k == w.n) return false;
-  // The nullspace part first: most dependent rows (posture rows once the arm is fully used) are
-  // rejected without the rest.
   double* u = w.u.data();
-  double null_norm2 = 0.0;
-  for (int c = w.k; c < w.n; ++c) {
-    u[c] = row_dot_q(w, r, c);
-    null_norm2 += u[c] * u[c];
-  }
-  const double limit = kDependentFraction * w.row_norm[r];
+  project(r, u);
+  const int k = w.k;
+  const double tail2 = w.u.segment(k + 1, w.n - k - 1).squaredNorm();
+  const double null_norm2 = u[k] * u[k] + tail2;
+  const double limit = kDependentFraction * w.row_norm[static_cast<std::size_t>(r)];
   if (null_norm2 <= limit * limit) return false;
-  for (int c = 0; c < w.k; ++c) u[c] = row_dot_q(w, r, c);
-  for (int i = w.n - 1; i > w.k; --i) {
-    if (u[i] == 0.0) continue;
-    double c = 1.0;
-    double s = 0.0;
-    double rr = 0.0;
-    givens(u[i - 1], u[i], c, s, rr);
-    u[i - 1] = rr;
-    u[i] = 0.0;
-    rotate_q(w, i - 1, i, c, s);
+  if (tail2 > 0.0) {
+    // H = I - tau v v^T with v = (1, u(k+1:n) / (u_k - beta)) maps u(k:n) to beta e_k.
+    const double norm = std::sqrt(null_norm2);
+    const double beta = u[k] <= 0.0 ? norm : -norm;
+    const double inv_v0 = 1.0 / (u[k] - beta);
+    const double tau = (beta - u[k]) / beta;
+    VectorMap t = vec(w.g);
+    t = VectorMap(q_col(k), len());
+    for (int i = k + 1; i < w.n; ++i) {
+      u[i] *= inv_v0;
+      t += u[i] * VectorMap(q_col(i), len());
+    }
+    t *= tau;
+    VectorMap(q_col(k), len()) -= t;
+    for (int i = k + 1; i < w.n; ++i) VectorMap(q_col(i), len()) -= u[i] * t;
+    u[k] = beta;
   }
-  for (int i = 0; i <= w.k; ++i) r_at(w, i, w.k) = u[i];
-  w.w_row[static_cast<std::size_t>(w.k)] = r;
+  for (int i = 0; i <= k; ++i) r_at(w, i, k) = u[i];
+  w.w_row[static_cast<std::size_t>(k)] = r;
   ++w.k;
-  w.role[r] = new_role;
+  w.role[static_cast<std::size_t>(r)] = new_role;
+  if (new_role == Role::active) ++w.active_in_w;
   return true;
 }
 
 /// Removes column j of W (its row becomes inactive), restoring R's triangle by Givens rotations.
-void remove_from_working_set(Impl& w, int j) {
-  w.role[w.w_row[static_cast<std::size_t>(j)]] = Role::inactive;
+template <int kStride>
+void Cascade<kStride>::remove_from_working_set(int j) {
+  const auto row = static_cast<std::size_t>(w.w_row[static_cast<std::size_t>(j)]);
+  if (w.role[row] == Role::active) --w.active_in_w;
+  w.role[row] = Role::inactive;
   for (int c = j; c + 1 < w.k; ++c) {
     for (int i = 0; i <= c + 1; ++i) r_at(w, i, c) = r_at(w, i, c + 1);
     w.w_row[static_cast<std::size_t>(c)] = w.w_row[static_cast<std::size_t>(c + 1)];
@@ -111,73 +195,14 @@ void remove_from_working_set(Impl& w, int j) {
       r_at(w, i, cc) = c * a + s * b;
       r_at(w, i + 1, cc) = -s * a + c * b;
     }
-    rotate_q(w, i, i + 1, c, s);
+    rotate_q(i, i + 1, c, s);
   }
   --w.k;
 }
 
-/// Basic least-squares solution of min |M z - rhs| by Householder QR with column pivoting.
-/// M (m x c, leading dimension ld) and rhs are overwritten. Pivots below kRankFraction of the
-/// first one, or below `floor` (the size of a numerically zero column), end the factorization.
-void pivoted_least_squares(double* M, int ld, int m, int c, double* rhs, double* z, int* perm,
-                           double* zp, double floor) {
-  for (int j = 0; j < c; ++j) perm[j] = j;
-  const int steps = std::min(m, c);
-  double first = 0.0;
-  int rank = 0;
-  for (int j = 0; j < steps; ++j) {
-    int best = j;
-    double best_norm2 = -1.0;
-    for (int q = j; q < c; ++q) {
-      const double* col = M + static_cast<std::ptrdiff_t>(q) * ld;
-      double s = 0.0;
-      for (int i = j; i < m; ++i) s += col[i] * col[i];
-      if (s > best_norm2) {
-        best_norm2 = s;
-        best = q;
-      }
-    }
-    if (j == 0) first = best_norm2;
-    if (best_norm2 <= kRankFraction * kRankFraction * first || best_norm2 <= floor * floor) break;
-    if (best != j) {
-      double* a = M + static_cast<std::ptrdiff_t>(j) * ld;
-      double* b = M + static_cast<std::ptrdiff_t>(best) * ld;
-      for (int i = 0; i < m; ++i) std::swap(a[i], b[i]);
-      std::swap(perm[j], perm[best]);
-    }
-    double* v = M + static_cast<std::ptrdiff_t>(j) * ld;
-    double tail2 = 0.0;
-    for (int i = j + 1; i < m; ++i) tail2 += v[i] * v[i];
-    if (tail2 > 0.0) {
-      const double alpha = v[j];
-      const double norm = std::sqrt(alpha * alpha + tail2);
-      const double beta = alpha <= 0.0 ? norm : -norm;
-      const double v0 = alpha - beta;
-      const double tau = (beta - alpha) / beta;
-      for (int i = j + 1; i < m; ++i) v[i] /= v0;
-      auto reflect = [&](double* col) {
-        double s = col[j];
-        for (int i = j + 1; i < m; ++i) s += v[i] * col[i];
-        s *= tau;
-        col[j] -= s;
-        for (int i = j + 1; i < m; ++i) col[i] -= s * v[i];
-      };
-      for (int q = j + 1; q < c; ++q) reflect(M + static_cast<std::ptrdiff_t>(q) * ld);
-      reflect(rhs);
-      v[j] = beta;
-    }
-    rank = j + 1;
-  }
-  for (int i = rank - 1; i >= 0; --i) {
-    double s = rhs[i];
-    for (int q = i + 1; q < rank; ++q) s -= M[static_cast<std::ptrdiff_t>(q) * ld + i] * zp[q];
-    zp[i] = s / M[static_cast<std::ptrdiff_t>(i) * ld + i];
-  }
-  for (int i = 0; i < c; ++i) z[perm[i]] = i < rank ? zp[i] : 0.0;
-}
-
 /// Collects the objective rows of level p into s_row; returns their count.
-int collect_objective(Impl& w, int p) {
+template <int kStride>
+int Cascade<kStride>::collect_objective(int p) {
   int count = 0;
   for (int r = w.row_offset[p]; r < w.row_offset[p + 1]; ++r) {
     if (w.role[r] == Role::objective) w.s_row[static_cast<std::size_t>(count++)] = r;
@@ -185,73 +210,131 @@ int collect_objective(Impl& w, int p) {
   return count;
 }
 
+/// Basic least-squares solution z of min |M z - rho| by Householder QR with column pivoting, for
+/// M = A_O Z (ns x (n-k)). M is held transposed in w.M: column s is Q^T a of objective row s with
+/// its range part zeroed, so a column of M is a coordinate of these vectors and every operation
+/// is on whole stride-length columns. Pivots below kRankFraction of the first one, or below
+/// `floor` (the size of a numerically zero column), end the factorization. z (w.z) is in the
+/// coordinates of Q and zero outside the pivoted nullspace coordinates; w.M and w.rho are
+/// overwritten.
+template <int kStride>
+void Cascade<kStride>::least_squares(int ns, double floor) {
+  auto col = [this](int s) { return VectorMap(w.M.data() + static_cast<Eigen::Index>(s) * len(), len()); };
+  double* rho = w.rho.data();
+  double* v = w.work.data();
+  int* pivot = w.perm.data();
+  VectorMap norm2 = vec(w.u);
+  VectorMap t = vec(w.g);
+  const int steps = std::min(ns, w.n - w.k);
+  double first = 0.0;
+  int rank = 0;
+  for (int j = 0; j < steps; ++j) {
+    // Squared norms of M's columns over rows j..ns-1; pivoted and range coordinates are zero.
+    norm2 = col(j).cwiseAbs2();
+    for (int i = j + 1; i < ns; ++i) norm2 += col(i).cwiseAbs2();
+    int best = 0;
+    const double best_norm2 = norm2.maxCoeff(&best);
+    if (j == 0) first = best_norm2;
+    if (best_norm2 <= kRankFraction * kRankFraction * first || best_norm2 <= floor * floor) break;
+    const double alpha = col(j)[best];
+    double tail2 = 0.0;
+    for (int i = j + 1; i < ns; ++i) tail2 += col(i)[best] * col(i)[best];
+    if (tail2 > 0.0) {
+      // The reflector of column `best` of M, applied to every column of M and to rho.
+      const double norm = std::sqrt(best_norm2);
+      const double beta = alpha <= 0.0 ? norm : -norm;
+      const double inv_v0 = 1.0 / (alpha - beta);
+      const double tau = (beta - alpha) / beta;
+      t = col(j);
+      double s = rho[j];
+      for (int i = j + 1; i < ns; ++i) {
+        v[i] = col(i)[best] * inv_v0;
+        t += v[i] * col(i);
+        s += v[i] * rho[i];
+      }
+      t *= tau;
+      s *= tau;
+      col(j) -= t;
+      rho[j] -= s;
+      for (int i = j + 1; i < ns; ++i) {
+        col(i) -= v[i] * t;
+        col(i)[best] = 0.0;
+        rho[i] -= s * v[i];
+      }
+      col(j)[best] = beta;
+    }
+    pivot[j] = best;
+    rank = j + 1;
+  }
+  VectorMap z = vec(w.z);
+  z.setZero();
+  for (int i = rank - 1; i >= 0; --i) {
+    double s = rho[i];
+    for (int q = i + 1; q < rank; ++q) s -= col(i)[pivot[q]] * z[pivot[q]];
+    z[pivot[i]] = s / col(i)[pivot[i]];
+  }
+}
+
 /// The step d from x to the least-squares minimiser of the objective rows (or, for the
 /// regularisation level, of |x - x_ref|) within the nullspace of W.
-void compute_step(Impl& w, int p, bool regularisation) {
-  double* d = w.d.data();
-  std::fill(d, d + w.n, 0.0);
-  const int nz = w.n - w.k;
-  if (nz == 0) return;
-  double* z = w.z.data();
+template <int kStride>
+void Cascade<kStride>::compute_step(int p, bool regularisation) {
+  VectorMap d = vec(w.d);
+  d.setZero();
+  if (w.k == w.n) return;
+  // z in the coordinates of Q: zero on W's range (and on the padding), the step on Z.
+  VectorMap z = vec(w.z);
   if (regularisation) {
-    for (int i = 0; i < w.n; ++i) w.work[i] = w.x_ref[i] - w.x[i];
-    for (int c = 0; c < nz; ++c) {
-      const double* q = q_col(w, w.k + c);
-      double s = 0.0;
-      for (int i = 0; i < w.n; ++i) s += q[i] * w.work[i];
-      z[c] = s;
-    }
+    z.noalias() = q_matrix().transpose().lazyProduct(vec(w.x_ref) - vec(w.x));
+    z.head(w.k).setZero();
   } else {
-    const int ns = collect_objective(w, p);
+    const int ns = collect_objective(p);
     if (ns == 0) return;
-    const int ld = w.max_rows;
-    double* M = w.M.data();
     double scale = 0.0;
     for (int s = 0; s < ns; ++s) {
       const int r = w.s_row[static_cast<std::size_t>(s)];
       scale = std::max(scale, w.row_norm[r]);
-      for (int c = 0; c < nz; ++c) M[static_cast<std::ptrdiff_t>(c) * ld + s] = row_dot_q(w, r, w.k + c);
-      w.rho[s] = (is_equality(w, r) ? w.lo[r] : bound_of(w, r)) - row_dot(w, r, w.x.data());
+      double* m = w.M.data() + static_cast<Eigen::Index>(s) * len();
+      project(r, m);
+      std::fill(m, m + w.k, 0.0);
+      w.rho[s] = target_of(w, r) - w.value[r];
     }
     // A column of M below kDependentFraction of the rows' size is the nullspace of rows that
     // depend on W: numerically zero.
-    pivoted_least_squares(M, ld, ns, nz, w.rho.data(), z, w.perm.data(), w.work.data(),
-                          kDependentFraction * scale);
+    least_squares(ns, kDependentFraction * scale);
   }
-  for (int c = 0; c < nz; ++c) {
-    const double* q = q_col(w, w.k + c);
-    for (int i = 0; i < w.n; ++i) d[i] += z[c] * q[i];
-  }
+  d.noalias() = q_matrix().lazyProduct(z);
 }
 
-struct Block {
-  double alpha = 1.0;
-  int row = -1;
-  std::uint8_t side = kLower;
-};
-
 /// Largest alpha <= 1 such that x + alpha d keeps every inactive row of levels [0, end_row)
-/// inside its bounds, and the row that blocks first.
+/// inside its bounds, and the row that blocks first. Records a_r d of every row the step moves
+/// (zero for the rows W holds).
 /// A row blocks only if the full step would take it more than `tolerance` past its bound, so
 /// numerically zero steps do not pivot.
-Block ratio_test(const Impl& w, int end_row, double tolerance) {
+template <int kStride>
+Block Cascade<kStride>::ratio_test(int end_row, double tolerance) {
   Block block;
-  double d_norm = 0.0;
-  for (int i = 0; i < w.n; ++i) d_norm = std::max(d_norm, std::abs(w.d[i]));
+  const double d_norm = vec(w.d).cwiseAbs().maxCoeff();
   if (d_norm == 0.0) return block;
+  const double negligible_per_norm = kDependentFraction * d_norm;
   for (int r = 0; r < end_row; ++r) {
-    if (w.role[r] != Role::inactive) continue;
-    const double s = row_dot(w, r, w.d.data());
-    const double negligible = kDependentFraction * w.row_norm[r] * d_norm + 1e-300;
+    const Role role = w.role[r];
+    if (!moves_with_step(role)) {
+      w.slope[r] = 0.0;
+      continue;
+    }
+    const double s = row_dot(r, w.d);
+    w.slope[r] = s;
+    if (role != Role::inactive) continue;
+    const double negligible = negligible_per_norm * w.row_norm[r] + 1e-300;
+    const double v = w.value[r];
     double alpha = 1.0;
     std::uint8_t side = kLower;
     if (s > negligible && w.hi[r] < kInf) {
-      const double v = row_dot(w, r, w.x.data());
       if (v + s <= w.hi[r] + tolerance) continue;
       alpha = (w.hi[r] - v) / s;
       side = kUpper;
     } else if (s < -negligible && w.lo[r] > -kInf) {
-      const double v = row_dot(w, r, w.x.data());
       if (v + s >= w.lo[r] - tolerance) continue;
       alpha = (w.lo[r] - v) / s;
     } else {
@@ -263,14 +346,23 @@ Block ratio_test(const Impl& w, int end_row, double tolerance) {
   return block;
 }
 
+/// x += alpha d, and the cached a_r x (the ratio test left a_r d in slope, zero for rows held).
+template <int kStride>
+void Cascade<kStride>::take_step(double alpha, int end_row) {
+  if (alpha == 0.0 || vec(w.d).isZero(0.0)) return;
+  vec(w.x) += alpha * vec(w.d);
+  Eigen::Map<Eigen::VectorXd>(w.value.data(), end_row) += alpha * Eigen::Map<const Eigen::VectorXd>(w.slope.data(), end_row);
+}
+
 /// Drops (or moves to its other bound) the objective inequality whose residual has the wrong
 /// sign the most. Returns whether the objective changed.
-bool fix_objective_signs(Impl& w, int p, double tolerance) {
+template <int kStride>
+bool Cascade<kStride>::fix_objective_signs(int p, double tolerance) {
   int worst = -1;
   double worst_amount = tolerance;
   for (int r = w.row_offset[p]; r < w.row_offset[p + 1]; ++r) {
     if (w.role[r] != Role::objective || is_equality(w, r)) continue;
-    const double v = row_dot(w, r, w.x.data());
+    const double v = w.value[r];
     const double amount = w.side[r] == kUpper ? w.hi[r] - v : v - w.lo[r];
     if (amount > worst_amount) {
       worst_amount = amount;
@@ -278,7 +370,7 @@ bool fix_objective_signs(Impl& w, int p, double tolerance) {
     }
   }
   if (worst < 0) return false;
-  const double v = row_dot(w, worst, w.x.data());
+  const double v = w.value[worst];
   if (w.side[worst] == kUpper && v < w.lo[worst] - tolerance) {
     w.side[worst] = kLower;
   } else if (w.side[worst] == kLower && v > w.hi[worst] + tolerance) {
@@ -291,38 +383,30 @@ bool fix_objective_signs(Impl& w, int p, double tolerance) {
 
 /// Releases the active constraint of W whose multiplier for the current objective has the wrong
 /// sign the most. Returns whether one was released.
-bool release_constraint(Impl& w, int p, bool regularisation, double tolerance) {
-  bool any = false;
-  for (int j = 0; j < w.k; ++j) any = any || w.role[w.w_row[static_cast<std::size_t>(j)]] == Role::active;
-  if (!any) return false;
-  double* g = w.g.data();
+template <int kStride>
+bool Cascade<kStride>::release_constraint(int p, bool regularisation, double tolerance) {
+  if (w.active_in_w == 0) return false;
+  VectorMap g = vec(w.g);
   if (regularisation) {
-    for (int i = 0; i < w.n; ++i) g[i] = w.x[i] - w.x_ref[i];
+    g = vec(w.x) - vec(w.x_ref);
   } else {
-    std::fill(g, g + w.n, 0.0);
-    const int ns = collect_objective(w, p);
+    g.setZero();
+    const int ns = collect_objective(p);
     for (int s = 0; s < ns; ++s) {
       const int r = w.s_row[static_cast<std::size_t>(s)];
-      const double residual = row_dot(w, r, w.x.data()) - (is_equality(w, r) ? w.lo[r] : bound_of(w, r));
-      const int j = w.variable[r];
+      const double residual = w.value[r] - target_of(w, r);
+      const int j = w.variable[static_cast<std::size_t>(r)];
       if (j >= 0) {
         g[j] += residual;
       } else {
-        const double* a = w.coeff.data() + static_cast<Eigen::Index>(r) * w.max_n;
-        for (int i = 0; i < w.n; ++i) g[i] += residual * a[i];
+        g += residual * coeff(r);
       }
     }
   }
-  double g_norm = 0.0;
-  for (int i = 0; i < w.n; ++i) g_norm = std::max(g_norm, std::abs(g[i]));
+  const double g_norm = g.cwiseAbs().maxCoeff();
   // g = W^T lambda = Q1 R lambda  =>  R lambda = Q1^T g
-  double* lambda = w.lambda.data();
-  for (int c = 0; c < w.k; ++c) {
-    const double* q = q_col(w, c);
-    double s = 0.0;
-    for (int i = 0; i < w.n; ++i) s += q[i] * g[i];
-    lambda[c] = s;
-  }
+  VectorMap lambda = vec(w.z);
+  lambda.noalias() = q_matrix().transpose().lazyProduct(g);
   for (int i = w.k - 1; i >= 0; --i) {
     double s = lambda[i];
     for (int c = i + 1; c < w.k; ++c) s -= r_at(w, i, c) * lambda[c];
@@ -341,68 +425,73 @@ bool release_constraint(Impl& w, int p, bool regularisation, double tolerance) {
     }
   }
   if (worst < 0) return false;
-  remove_from_working_set(w, worst);
+  if (w.rebuild_pending) {
+    // A frozen row may be held only through the constraint to release: rebuild W frozen rows
+    // first instead, and let the next iteration test the multipliers on that W.
+    rebuild_working_set();
+    w.rebuild_pending = false;
+    return true;
+  }
+  remove_from_working_set(worst);
   return true;
 }
 
 /// Rebuilds W from scratch, frozen rows first, so that a frozen row is only ever implied by other
 /// frozen rows (never by an active inequality that a lower level may release).
-void rebuild_working_set(Impl& w) {
+template <int kStride>
+void Cascade<kStride>::rebuild_working_set() {
   int releasable = 0;
   for (int j = 0; j < w.k; ++j) {
     const int r = w.w_row[static_cast<std::size_t>(j)];
     if (w.role[r] == Role::active) w.releasable[static_cast<std::size_t>(releasable++)] = r;
   }
-  w.Q.topLeftCorner(w.n, w.n).setIdentity();
+  q_matrix().setIdentity();
   w.k = 0;
+  w.active_in_w = 0;
   for (int r = 0; r < w.total_rows; ++r) {
     if (w.role[r] == Role::frozen || w.role[r] == Role::implied) {
-      if (!add_to_working_set(w, r, Role::frozen)) w.role[r] = Role::implied;
+      if (!add_to_working_set(r, Role::frozen)) w.role[r] = Role::implied;
     }
   }
   for (int i = 0; i < releasable; ++i) {
     const int r = w.releasable[static_cast<std::size_t>(i)];
-    if (!add_to_working_set(w, r, Role::active)) w.role[r] = Role::inactive;
+    if (!add_to_working_set(r, Role::active)) w.role[r] = Role::inactive;
   }
 }
 
 /// After level p: its violated rows and equalities are frozen at their values (eq. 4); its rows
-/// met exactly at a bound become active inequalities for the levels below.
-void freeze_level(Impl& w, int p, double tolerance) {
-  bool has_active = false;
-  for (int j = 0; j < w.k; ++j) has_active = has_active || w.role[w.w_row[static_cast<std::size_t>(j)]] == Role::active;
-  bool need_rebuild = false;
+/// met exactly at a bound become active inequalities for the levels below. A frozen row that
+/// depends on W while W holds active inequalities sets rebuild_pending (release_constraint).
+template <int kStride>
+void Cascade<kStride>::freeze_level(int p, double tolerance) {
+  const bool has_active = w.active_in_w > 0;
   for (int r = w.row_offset[p]; r < w.row_offset[p + 1]; ++r) {
-    if (w.role[r] != Role::objective) {
-      w.warm_side[static_cast<std::size_t>(r)] = 0;
-      continue;
-    }
     w.warm_side[static_cast<std::size_t>(r)] = 0;
-    const double v = row_dot(w, r, w.x.data());
-    if (is_equality(w, r) || std::abs(v - bound_of(w, r)) > tolerance) {
+    if (w.role[r] != Role::objective) continue;
+    if (is_equality(w, r) || std::abs(w.value[r] - bound_of(w, r)) > tolerance) {
       // A violated row: the next solve starts it in the objective (rows met at a bound are found
       // by the ratio test or seeded into W instead).
       if (!is_equality(w, r)) w.warm_side[static_cast<std::size_t>(r)] = static_cast<std::uint8_t>(1 + w.side[r]);
-      if (!add_to_working_set(w, r, Role::frozen)) {
-        if (has_active) {
-          w.role[r] = Role::frozen;
-          need_rebuild = true;
-        } else {
-          w.role[r] = Role::implied;
-        }
+      if (!add_to_working_set(r, Role::frozen)) {
+        // Held by W; if W holds active inequalities it may be held only through them.
+        w.role[r] = Role::implied;
+        w.rebuild_pending = w.rebuild_pending || has_active;
       }
     }
   }
-  if (need_rebuild) rebuild_working_set(w);
   for (int r = w.row_offset[p]; r < w.row_offset[p + 1]; ++r) {
-    if (w.role[r] == Role::objective && !add_to_working_set(w, r, Role::active)) w.role[r] = Role::inactive;
+    if (w.role[r] == Role::objective && !add_to_working_set(r, Role::active)) w.role[r] = Role::inactive;
   }
 }
 
-/// Puts level p's violated rows, and (warm) the rows of its last active set, into the objective.
-void start_level(Impl& w, int p, bool warm, double tolerance) {
+/// Computes a_r x for level p's rows and puts its violated rows, and (warm) the rows of its last
+/// active set, into the objective. Returns the number of objective rows.
+template <int kStride>
+int Cascade<kStride>::start_level(int p, bool warm, double tolerance) {
+  int objective = 0;
   for (int r = w.row_offset[p]; r < w.row_offset[p + 1]; ++r) {
-    const double v = row_dot(w, r, w.x.data());
+    const double v = row_dot(r, w.x);
+    w.value[r] = v;
     if (is_equality(w, r) || v > w.hi[r] + tolerance) {
       w.role[r] = Role::objective;
       w.side[r] = kUpper;
@@ -418,16 +507,19 @@ void start_level(Impl& w, int p, bool warm, double tolerance) {
     } else {
       w.role[r] = Role::inactive;
     }
+    if (w.role[r] == Role::objective) ++objective;
   }
+  return objective;
 }
 
 /// Warm start: the rows of higher levels that entered W at level p in the last solve re-enter it
 /// now, if they are at that bound (the solve starts from the last solution, so they are when the
 /// stack has not changed much). A wrong guess is released by its multiplier like any other.
-void seed_working_set(Impl& w, int p, double tolerance) {
+template <int kStride>
+void Cascade<kStride>::seed_working_set(int p, double tolerance) {
   for (int r = 0; r < w.row_offset[p]; ++r) {
     if (w.warm_active_level[static_cast<std::size_t>(r)] != p || w.role[r] != Role::inactive) continue;
-    const double v = row_dot(w, r, w.x.data());
+    const double v = w.value[r];
     if (std::abs(v - w.hi[r]) <= tolerance) {
       w.side[r] = kUpper;
     } else if (std::abs(v - w.lo[r]) <= tolerance) {
@@ -435,53 +527,13 @@ void seed_working_set(Impl& w, int p, double tolerance) {
     } else {
       continue;
     }
-    (void)add_to_working_set(w, r, Role::active);
+    (void)add_to_working_set(r, Role::active);
   }
 }
 
-/// Copies the stack into the flat row layout. Assumes validate() passed.
-void load(Impl& w, const Stack& stack) {
-  w.n = stack.n;
-  w.levels = static_cast<int>(stack.levels.size());
-  int r = 0;
-  for (int p = 0; p < w.levels; ++p) {
-    const Level& level = stack.levels[static_cast<std::size_t>(p)];
-    w.row_offset[static_cast<std::size_t>(p)] = r;
-    for (int i = 0; i < level.general_rows(); ++i, ++r) {
-      double* a = w.coeff.data() + static_cast<Eigen::Index>(r) * w.max_n;
-      double norm2 = 0.0;
-      for (int j = 0; j < w.n; ++j) {
-        a[j] = level.A(i, j);
-        norm2 += a[j] * a[j];
-      }
-      w.variable[static_cast<std::size_t>(r)] = -1;
-      w.lo[static_cast<std::size_t>(r)] = level.lb[i];
-      w.hi[static_cast<std::size_t>(r)] = level.ub[i];
-      w.row_norm[static_cast<std::size_t>(r)] = std::sqrt(norm2);
-    }
-    for (int i = 0; i < level.bound_rows(); ++i, ++r) {
-      w.variable[static_cast<std::size_t>(r)] = level.bound_variable[i];
-      w.lo[static_cast<std::size_t>(r)] = level.bound_lb[i];
-      w.hi[static_cast<std::size_t>(r)] = level.bound_ub[i];
-      w.row_norm[static_cast<std::size_t>(r)] = 1.0;
-    }
-  }
-  w.row_offset[static_cast<std::size_t>(w.levels)] = r;
-  w.total_rows = r;
-  std::fill(w.role.begin(), w.role.begin() + r, Role::inactive);
-  std::fill(w.enter_level.begin(), w.enter_level.begin() + r, -1);
-  for (int i = 0; i < w.n; ++i) w.x_ref[i] = stack.x_ref.size() == 0 ? 0.0 : stack.x_ref[i];
-}
-
-bool warm_shape_matches(const Impl& w) {
-  if (!w.warm_valid || w.warm_n != w.n) return false;
-  for (int p = 0; p <= w.levels; ++p) {
-    if (w.warm_offset[static_cast<std::size_t>(p)] != w.row_offset[static_cast<std::size_t>(p)]) return false;
-  }
-  return w.warm_offset[static_cast<std::size_t>(w.levels) + 1] == -1;
-}
-
-void write_result(Impl& w, double tolerance) {
+/// x, each level's violation and each row's state at x into the workspace's HqpResult.
+template <int kStride>
+void Cascade<kStride>::write_result(double tolerance) {
   HqpResult& result = w.result;
   result.x.resize(static_cast<std::size_t>(w.n));
   for (int i = 0; i < w.n; ++i) result.x[static_cast<std::size_t>(i)] = w.x[i];
@@ -492,7 +544,9 @@ void write_result(Impl& w, double tolerance) {
   for (int p = 0; p < w.levels; ++p) {
     double sum = 0.0;
     for (int r = w.row_offset[p]; r < w.row_offset[p + 1]; ++r) {
-      const double v = row_dot(w, r, w.x.data());
+      // Recomputed rather than cached: rows held in W or implied are not tracked by the steps,
+      // and the report should be exactly that of x.
+      const double v = row_dot(r, w.x);
       const double violation = v > w.hi[r] ? v - w.hi[r] : (v < w.lo[r] ? w.lo[r] - v : 0.0);
       sum += violation * violation;
       // Active means "holds with equality": frozen rows, and rows at a bound within tolerance.
@@ -510,12 +564,107 @@ void write_result(Impl& w, double tolerance) {
   }
 }
 
-/// `a` is a row expression (no copy: this runs inside solve, which must not allocate).
-template <typename Row>
-bool check_row(const Row& a, double lower, double upper, BadInputReason& reason) {
-  if (!a.allFinite()) {
-    reason = BadInputReason::non_finite_coefficient;
-  } else if (std::isnan(lower) || std::isnan(upper)) {
+template <int kStride>
+HqpStatus Cascade<kStride>::run(bool warm, const SolveOptions& options) {
+  HqpResult& result = w.result;
+  const double tolerance = options.tolerance;
+  vec(w.x) = warm ? vec(w.warm_x) : vec(w.x_ref);
+  q_matrix().setIdentity();
+  w.k = 0;
+  w.active_in_w = 0;
+  w.rebuild_pending = false;
+
+  // Levels 0 .. P-1, then the regularisation level P: min |x - x_ref| over all lexicographic optima.
+  for (int p = 0; p <= w.levels; ++p) {
+    const bool regularisation = p == w.levels;
+    const int objective_rows = regularisation ? 0 : start_level(p, warm, tolerance);
+    if (warm) seed_working_set(p, tolerance);
+    // Nothing to do: a level with no row outside its bounds has a zero gradient (no step, no
+    // multiplier to test, nothing to freeze); the regularisation has no freedom left when W has
+    // no nullspace and nothing releasable.
+    const bool idle = regularisation ? w.k == w.n && w.active_in_w == 0 : objective_rows == 0;
+    const int end_row = w.row_offset[static_cast<std::size_t>(p) + (regularisation ? 0 : 1)];
+    while (!idle) {
+      if (result.iterations >= options.max_iterations) {
+        write_result(tolerance);
+        return HqpStatus::max_iterations;
+      }
+      ++result.iterations;
+      ++result.level_iterations[static_cast<std::size_t>(p)];
+      compute_step(p, regularisation);
+      const Block block = ratio_test(end_row, tolerance);
+      take_step(block.alpha, end_row);
+      if (block.row >= 0) {
+        w.side[block.row] = block.side;
+        if (block.row >= w.row_offset[static_cast<std::size_t>(p)] && !regularisation) {
+          w.role[block.row] = Role::objective;
+        } else if (!add_to_working_set(block.row, Role::active)) {
+          // Numerically dependent on W although the step moves it: nothing can block along d.
+          w.role[block.row] = Role::implied;
+        }
+        continue;
+      }
+      if (!regularisation && fix_objective_signs(p, tolerance)) continue;
+      if (release_constraint(p, regularisation, tolerance)) continue;
+      break;
+    }
+    for (int j = 0; j < w.k; ++j) {
+      const auto r = static_cast<std::size_t>(w.w_row[static_cast<std::size_t>(j)]);
+      if (w.role[r] == Role::active && w.enter_level[r] < 0) w.enter_level[r] = p;
+    }
+    if (!regularisation) freeze_level(p, tolerance);
+  }
+  write_result(tolerance);
+  return HqpStatus::solved;
+}
+
+/// Copies the stack into the flat row layout, coefficients zero-padded to the stride. Assumes
+/// validate() passed.
+void load(Impl& w, const Stack& stack) {
+  w.n = stack.n;
+  w.levels = static_cast<int>(stack.levels.size());
+  int r = 0;
+  for (int p = 0; p < w.levels; ++p) {
+    const Level& level = stack.levels[static_cast<std::size_t>(p)];
+    w.row_offset[static_cast<std::size_t>(p)] = r;
+    for (int i = 0; i < level.general_rows(); ++i, ++r) {
+      double* a = w.coeff.data() + static_cast<Eigen::Index>(r) * w.stride;
+      double norm2 = 0.0;
+      for (int j = 0; j < w.n; ++j) {
+        a[j] = level.A(i, j);
+        norm2 += a[j] * a[j];
+      }
+      std::fill(a + w.n, a + w.stride, 0.0);
+      w.variable[static_cast<std::size_t>(r)] = -1;
+      w.lo[static_cast<std::size_t>(r)] = level.lb[i];
+      w.hi[static_cast<std::size_t>(r)] = level.ub[i];
+      w.row_norm[static_cast<std::size_t>(r)] = std::sqrt(norm2);
+    }
+    for (int i = 0; i < level.bound_rows(); ++i, ++r) {
+      w.variable[static_cast<std::size_t>(r)] = level.bound_variable[i];
+      w.lo[static_cast<std::size_t>(r)] = level.bound_lb[i];
+      w.hi[static_cast<std::size_t>(r)] = level.bound_ub[i];
+      w.row_norm[static_cast<std::size_t>(r)] = 1.0;
+    }
+  }
+  w.row_offset[static_cast<std::size_t>(w.levels)] = r;
+  w.total_rows = r;
+  std::fill(w.role.begin(), w.role.begin() + r, Role::inactive);
+  std::fill(w.enter_level.begin(), w.enter_level.begin() + r, -1);
+  w.x_ref.setZero();
+  if (stack.x_ref.size() != 0) w.x_ref.head(w.n) = stack.x_ref;
+}
+
+bool warm_shape_matches(const Impl& w) {
+  if (!w.warm_valid || w.warm_n != w.n) return false;
+  for (int p = 0; p <= w.levels; ++p) {
+    if (w.warm_offset[static_cast<std::size_t>(p)] != w.row_offset[static_cast<std::size_t>(p)]) return false;
+  }
+  return w.warm_offset[static_cast<std::size_t>(w.levels) + 1] == -1;
+}
+
+bool check_bounds(double lower, double upper, BadInputReason& reason) {
+  if (std::isnan(lower) || std::isnan(upper)) {
     reason = BadInputReason::nan_bound;
   } else if (lower > upper || lower == kInf || upper == -kInf) {
     reason = BadInputReason::lower_above_upper;
@@ -523,6 +672,16 @@ bool check_row(const Row& a, double lower, double upper, BadInputReason& reason)
     return true;
   }
   return false;
+}
+
+/// `a` is a row expression (no copy: this runs inside solve, which must not allocate).
+template <typename Row>
+bool check_row(const Row& a, double lower, double upper, BadInputReason& reason) {
+  if (!a.allFinite()) {
+    reason = BadInputReason::non_finite_coefficient;
+    return false;
+  }
+  return check_bounds(lower, upper, reason);
 }
 
 }  // namespace
@@ -552,26 +711,28 @@ HqpWorkspace::Impl::Impl(int max_variables, int max_rows_per_level, int max_leve
       max_rows(max_rows_per_level),
       max_levels(max_levels_),
       max_total(max_rows_per_level * max_levels_),
+      stride(std::max(max_variables, kFixedStride)),
       row_offset(static_cast<std::size_t>(max_levels_) + 1),
-      coeff(max_variables, max_total),
+      coeff(Eigen::MatrixXd::Zero(stride, max_total)),
       variable(static_cast<std::size_t>(max_total)),
       lo(static_cast<std::size_t>(max_total)),
       hi(static_cast<std::size_t>(max_total)),
       row_norm(static_cast<std::size_t>(max_total)),
       role(static_cast<std::size_t>(max_total)),
       side(static_cast<std::size_t>(max_total)),
-      Q(max_variables, max_variables),
+      value(static_cast<std::size_t>(max_total)),
+      slope(static_cast<std::size_t>(max_total)),
+      Q(Eigen::MatrixXd::Identity(stride, stride)),
       R(max_variables, max_variables),
       w_row(static_cast<std::size_t>(max_variables)),
-      x(max_variables),
-      d(max_variables),
-      u(max_variables),
-      g(max_variables),
-      lambda(max_variables),
-      z(max_variables),
-      work(std::max(max_variables, max_rows_per_level)),
-      x_ref(max_variables),
-      M(max_rows_per_level, max_variables),
+      x(Eigen::VectorXd::Zero(stride)),
+      d(Eigen::VectorXd::Zero(stride)),
+      u(Eigen::VectorXd::Zero(stride)),
+      g(Eigen::VectorXd::Zero(stride)),
+      z(Eigen::VectorXd::Zero(stride)),
+      x_ref(Eigen::VectorXd::Zero(stride)),
+      work(std::max(stride, max_rows_per_level)),
+      M(stride, max_rows_per_level),
       rho(max_rows_per_level),
       s_row(static_cast<std::size_t>(max_rows_per_level)),
       perm(static_cast<std::size_t>(max_variables)),
@@ -579,7 +740,7 @@ HqpWorkspace::Impl::Impl(int max_variables, int max_rows_per_level, int max_leve
       warm_side(static_cast<std::size_t>(max_total), 0),
       warm_active_level(static_cast<std::size_t>(max_total), -1),
       enter_level(static_cast<std::size_t>(max_total), -1),
-      warm_x(max_variables),
+      warm_x(Eigen::VectorXd::Zero(stride)),
       warm_offset(static_cast<std::size_t>(max_levels_) + 2, -1) {
   result.x.reserve(static_cast<std::size_t>(max_n));
   result.violation.reserve(static_cast<std::size_t>(max_levels));
@@ -625,14 +786,19 @@ BadInput validate(const Stack& stack, int max_variables, int max_rows_per_level,
       return {.level = p, .row = -1, .reason = BadInputReason::exceeds_workspace};
     }
     BadInputReason reason = BadInputReason::none;
+    // One vectorised finiteness test of the whole matrix (a - a is 0 for finite a, NaN for the
+    // rest); rows are tested only to find the bad one.
+    const bool finite = (level.A - level.A).sum() == 0.0;
     for (int i = 0; i < level.general_rows(); ++i) {
-      if (!check_row(level.A.row(i), level.lb[i], level.ub[i], reason)) return {.level = p, .row = i, .reason = reason};
+      const bool row_ok = finite ? check_bounds(level.lb[i], level.ub[i], reason)
+                                 : check_row(level.A.row(i), level.lb[i], level.ub[i], reason);
+      if (!row_ok) return {.level = p, .row = i, .reason = reason};
     }
     for (int i = 0; i < level.bound_rows(); ++i) {
       const int row = level.general_rows() + i;
       const int j = level.bound_variable[i];
       if (j < 0 || j >= stack.n) return {.level = p, .row = row, .reason = BadInputReason::variable_out_of_range};
-      if (!check_row(Eigen::RowVector<double, 1>::Zero(), level.bound_lb[i], level.bound_ub[i], reason)) {
+      if (!check_bounds(level.bound_lb[i], level.bound_ub[i], reason)) {
         return {.level = p, .row = row, .reason = reason};
       }
     }
@@ -652,55 +818,12 @@ const HqpResult& solve(const Stack& stack, HqpWorkspace& workspace, const SolveO
   }
   load(w, stack);
   const bool warm = options.warm_start && warm_shape_matches(w);
-  const double tolerance = options.tolerance;
-
-  for (int i = 0; i < w.n; ++i) w.x[i] = warm ? w.warm_x[i] : w.x_ref[i];
-  w.Q.topLeftCorner(w.n, w.n).setIdentity();
-  w.k = 0;
-  result.status = HqpStatus::solved;
   result.level_iterations.resize(static_cast<std::size_t>(w.levels) + 1);
   std::fill(result.level_iterations.begin(), result.level_iterations.end(), 0);
-
-  // Levels 0 .. P-1, then the regularisation level P: min |x - x_ref| over all lexicographic optima.
-  for (int p = 0; p <= w.levels && result.status == HqpStatus::solved; ++p) {
-    const bool regularisation = p == w.levels;
-    if (!regularisation) start_level(w, p, warm, tolerance);
-    if (warm) seed_working_set(w, p, tolerance);
-    const int end_row = w.row_offset[static_cast<std::size_t>(p) + (regularisation ? 0 : 1)];
-    while (true) {
-      if (result.iterations >= options.max_iterations) {
-        result.status = HqpStatus::max_iterations;
-        break;
-      }
-      ++result.iterations;
-      ++result.level_iterations[static_cast<std::size_t>(p)];
-      compute_step(w, p, regularisation);
-      const Block block = ratio_test(w, end_row, tolerance);
-      for (int i = 0; i < w.n; ++i) w.x[i] += block.alpha * w.d[i];
-      if (block.row >= 0) {
-        w.side[block.row] = block.side;
-        if (block.row >= w.row_offset[static_cast<std::size_t>(p)] && !regularisation) {
-          w.role[block.row] = Role::objective;
-        } else if (!add_to_working_set(w, block.row, Role::active)) {
-          // Numerically dependent on W although the step moves it: nothing can block along d.
-          w.role[block.row] = Role::implied;
-        }
-        continue;
-      }
-      if (!regularisation && fix_objective_signs(w, p, tolerance)) continue;
-      if (release_constraint(w, p, regularisation, tolerance)) continue;
-      break;
-    }
-    for (int j = 0; j < w.k; ++j) {
-      const auto r = static_cast<std::size_t>(w.w_row[static_cast<std::size_t>(j)]);
-      if (w.role[r] == Role::active && w.enter_level[r] < 0) w.enter_level[r] = p;
-    }
-    if (!regularisation && result.status == HqpStatus::solved) freeze_level(w, p, tolerance);
-  }
-
-  write_result(w, tolerance);
+  result.status = w.stride == kFixedStride ? Cascade<kFixedStride>(w).run(warm, options)
+                                           : Cascade<Eigen::Dynamic>(w).run(warm, options);
   w.warm_valid = result.status == HqpStatus::solved;
-  for (int i = 0; i < w.n; ++i) w.warm_x[i] = w.x[i];
+  w.warm_x = w.x;
   std::copy(w.enter_level.begin(), w.enter_level.begin() + w.total_rows, w.warm_active_level.begin());
   w.warm_n = w.n;
   for (int p = 0; p <= w.levels; ++p) w.warm_offset[static_cast<std::size_t>(p)] = w.row_offset[static_cast<std::size_t>(p)];

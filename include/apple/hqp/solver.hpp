@@ -9,9 +9,9 @@
 //
 // Algorithm (docs/hqp.md): a cascade of primal active-set least-squares problems, each solved in
 // the nullspace Z of the working constraints of the levels above. One orthonormal basis Q = [Y Z]
-// and one triangular factor R of the working constraints are shared by all levels and updated by
-// Givens rotations when a constraint enters or leaves. The workspace keeps each level's active set
-// for a warm start at the next tick.
+// and one triangular factor R of the working constraints are shared by all levels and updated
+// when a constraint enters (one Householder reflection) or leaves (Givens rotations). The
+// workspace keeps each level's active set for a warm start at the next tick.
 //
 // Model / workspace / free function: the Stack is read only, every buffer the solve writes is in
 // the HqpWorkspace, and solve() allocates nothing once the workspace is built.

@@ -15,13 +15,15 @@ namespace {
 std::atomic<long> g_allocations{0};
 }
 
-void* operator new(std::size_t size) {
+// Not inlined, nor the operator deletes: GCC would otherwise pair std::malloc() or std::free()
+// at a call site with `new` or `delete` (-Wmismatched-new-delete).
+__attribute__((noinline)) void* operator new(std::size_t size) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
   throw std::bad_alloc();
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+__attribute__((noinline)) void operator delete(void* p) noexcept { std::free(p); }
+__attribute__((noinline)) void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace apple::hqp {
 namespace {
@@ -36,19 +38,23 @@ long allocations_during(const auto& body) {
 
 TEST(HqpSolveAllocation, NoHeapAllocationAfterTheWorkspaceIsBuilt) {
   const Stack stacks[] = {make_stack_a(), make_stack_b(), make_grasp_like_stack(), make_stack_a(7)};
+  // 7 variables run the fixed-length variant of the solver, 10 the run-time-length one.
+  HqpWorkspace fixed_workspace(7, 30, 6);
   HqpWorkspace workspace(10, 30, 6);
-  for (const Stack& stack : stacks) {
-    for (const bool warm : {false, true, true}) {
-      int iterations = 0;
-      HqpStatus status = HqpStatus::bad_input;
-      const long count = allocations_during([&] {
-        const HqpResult& result = solve(stack, workspace, {.warm_start = warm});
-        status = result.status;
-        iterations = result.iterations;
-      });
-      EXPECT_EQ(status, HqpStatus::solved);
-      EXPECT_GT(iterations, 0);
-      EXPECT_EQ(count, 0);
+  for (HqpWorkspace* ws : {&fixed_workspace, &workspace}) {
+    for (const Stack& stack : stacks) {
+      for (const bool warm : {false, true, true}) {
+        int iterations = 0;
+        HqpStatus status = HqpStatus::bad_input;
+        const long count = allocations_during([&] {
+          const HqpResult& result = solve(stack, *ws, {.warm_start = warm});
+          status = result.status;
+          iterations = result.iterations;
+        });
+        EXPECT_EQ(status, HqpStatus::solved);
+        EXPECT_GT(iterations, 0);
+        EXPECT_EQ(count, 0);
+      }
     }
   }
   // Bad input is reported without allocating either.

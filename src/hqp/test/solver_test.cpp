@@ -130,6 +130,29 @@ TEST(HqpSolve, MatchesOracleOnRandomStacks) {
   EXPECT_GT(infeasible_levels, kStacks / 4);
 }
 
+TEST(HqpSolve, WideWorkspaceMatchesTheOracle) {
+  // A workspace for more than kFixedStride variables runs the run-time-length variant of the
+  // solver (docs/hqp.md, "Implementation"); the same stacks must give the oracle's answer.
+  HqpWorkspace workspace(12, 60, 6);
+  for (int i = 0; i < kStacks / 2; ++i) {
+    const auto seed = static_cast<std::uint32_t>(13000 + i);
+    const Kind kind = static_cast<Kind>(i % 5);
+    SCOPED_TRACE("seed " + std::to_string(seed) + " kind " + kind_name(kind));
+    const Stack stack = random_stack(seed, kind);
+    const HqpResult& result = solve(stack, workspace, {.warm_start = i % 2 == 0});
+    ASSERT_EQ(result.status, HqpStatus::solved);
+    const ReferenceResult oracle = solve_reference(stack);
+    ASSERT_TRUE(oracle.converged);
+    const std::vector<double> fast = level_violations(stack, result.x_vector());
+    for (std::size_t p = 0; p < fast.size(); ++p) {
+      SCOPED_TRACE("level " + std::to_string(p));
+      EXPECT_NEAR(result.violation[p], fast[p], 1e-12);
+      EXPECT_NEAR(fast[p], oracle.violation[p], kTolerance * scale_of(oracle.violation));
+    }
+    EXPECT_LT((result.x_vector() - oracle.x).lpNorm<Eigen::Infinity>(), 1e-5 * (1.0 + oracle.x.norm()));
+  }
+}
+
 TEST(HqpSolve, LowerLevelsNeverDegradeHigherOnes) {
   HqpWorkspace full_workspace(8, 60, 6);
   HqpWorkspace part_workspace(8, 60, 6);
