@@ -67,6 +67,19 @@ void ObstacleDistance::set_obstacle(const Obstacle& obstacle) {
   obstacle_ = obstacle;
 }
 
+std::string ObstacleDistance::name() const {
+  static constexpr const char* kObstacleKinds[] = {"plane", "sphere", "capsule", "box"};
+  const std::string robot = std::visit(
+      [](const auto& p) -> std::string {
+        using T = std::decay_t<decltype(p)>;
+        if constexpr (std::is_same_v<T, LinkPoint>) return "point on link " + std::to_string(p.link);
+        else if constexpr (std::is_same_v<T, LinkSphere>) return "sphere on link " + std::to_string(p.link);
+        else return "capsule " + std::to_string(p.index);
+      },
+      robot_);
+  return "obstacle distance (" + robot + " to " + kObstacleKinds[obstacle_.index()] + ")";
+}
+
 void ObstacleDistance::evaluate(const TaskContext& context, TaskRows& out) const {
   const PlacedPrimitive placed = place(context, robot_);
   const Distance d = std::visit(

@@ -231,7 +231,8 @@ class ObstacleDistance final : public Task {
   void set_obstacle(const Obstacle& obstacle);
   [[nodiscard]] int rows() const override { return 1; }
   void evaluate(const TaskContext& context, TaskRows& out) const override;
-  [[nodiscard]] std::string name() const override { return "obstacle distance"; }
+  /// "obstacle distance (capsule 8 to box)", "obstacle distance (sphere on link 9 to capsule)".
+  [[nodiscard]] std::string name() const override;
 
  private:
   RobotPrimitive robot_;
