@@ -13,6 +13,7 @@
 
 #include "apple/core/config.hpp"
 #include "apple/core/log.hpp"
+#include "apple/hqp/stack_io.hpp"
 #include "apple/mission/sim_runner.hpp"
 #include "apple/sim/image_io.hpp"
 #include "apple/sim/scenario.hpp"
@@ -85,6 +86,8 @@ int run(const RunOptions& options) {
   const auto wall_start = std::chrono::steady_clock::now();
   mission::RunStatus status = mission::RunStatus::kTimeLimit;
   long ticks = 0;
+  std::size_t incidents_seen = 0;
+  int failed_stacks = 0;
   while (world.time_s() < options.max_sim_s) {
     if (runner.sense(input) != mission::RunStatus::kRunning) { status = mission::RunStatus::kDriverFault; break; }
     const auto t0 = std::chrono::steady_clock::now();
@@ -98,6 +101,12 @@ int run(const RunOptions& options) {
       depth_images.push_back(path.string());
     }
     if (output.phase_changed) log->info("{:7.2f} s  {:<9} {}", input.now_s, mission::to_string(mission.phase()), mission.event());
+    for (; incidents_seen < mission.incidents().size(); ++incidents_seen) {
+      if (mission.incidents()[incidents_seen].skipped) continue;
+      const auto path = out / fmt::format("failed_attempt_{}_stack.json", ++failed_stacks);
+      hqp::write_stack_file(path.string(), mission.failed_attempt_stack());
+      log->info("          the controller's last stack before the failure: {} (apple hqp solve FILE)", path.string());
+    }
     if (ticks++ % 10 == 0) {
       plot_t.push_back(input.now_s);
       for (std::size_t level = 0; level < plot_levels.size(); ++level) {

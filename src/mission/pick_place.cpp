@@ -64,16 +64,6 @@ std::array<control::LinkSphere, 2 * kSpheresPerFinger> open_finger_spheres(int p
   return spheres;
 }
 
-/// An upright cylinder as the box round it whose x axis is the horizontal `facing` direction: its
-/// face towards the approaching fingers is exactly at the cylinder's surface.
-Box facing_box(const Eigen::Vector3d& base, double height, double radius, const Eigen::Vector3d& facing) {
-  Box box;
-  box.T_frame_box.linear() << facing.x(), -facing.y(), 0.0, facing.y(), facing.x(), 0.0, 0.0, 0.0, 1.0;
-  box.T_frame_box.translation() = base + Eigen::Vector3d(0.0, 0.0, 0.5 * height);
-  box.half_extents = Eigen::Vector3d(radius, radius, 0.5 * height);
-  return box;
-}
-
 Capsule upright_capsule(const Eigen::Vector3d& base, double height, double radius) {
   return {.a = base, .b = base + Eigen::Vector3d(0.0, 0.0, height), .radius = radius};
 }
@@ -190,8 +180,8 @@ void PickPlaceMission::add_safety(bool with_storage_goods, bool with_open_finger
   // neighbours of the target.
   if (!with_open_fingers) return;
   for (const control::LinkSphere& sphere : open_finger_spheres(palm_link_)) {
-    for (const Box& box : neighbour_boxes_) {
-      controller_.add(std::make_unique<control::ObstacleDistance>(sphere, box, s.finger_margin_m), 0, obstacle);
+    for (const Capsule& neighbour : neighbour_capsules_) {
+      controller_.add(std::make_unique<control::ObstacleDistance>(sphere, neighbour, s.finger_margin_m), 0, obstacle);
     }
   }
 }
@@ -244,9 +234,9 @@ void PickPlaceMission::build_stack(Phase phase, const MissionInput& input) {
       controller_.add(std::make_unique<control::ObstacleDistance>(ModelCapsule{kGuardedCapsules.back()}, target,
                                                                   config_.target.pre_grasp_clearance_m),
                       0, {.gain = config_.safety.obstacle_gain});
-      const Box target_box = facing_box(interval_.object.base, interval_.object.height, interval_.object.radius, approach_);
+      const Capsule target_capsule = upright_capsule(interval_.object.base, interval_.object.height, interval_.object.radius);
       for (const control::LinkSphere& sphere : open_finger_spheres(palm_link_)) {
-        controller_.add(std::make_unique<control::ObstacleDistance>(sphere, target_box, config_.target.pre_grasp_clearance_m), 0,
+        controller_.add(std::make_unique<control::ObstacleDistance>(sphere, target_capsule, config_.target.pre_grasp_clearance_m), 0,
                         {.gain = config_.safety.obstacle_gain});
       }
       break;
@@ -295,6 +285,7 @@ void PickPlaceMission::fail_attempt(Reason reason, std::string text, const Missi
   ++attempts_;
   ++consecutive_failures_;
   failed_object_ = target_center_;
+  failed_attempt_stack_ = controller_.stack_file();
   incidents_.push_back({.reason = reason, .text = text, .time_s = input.now_s, .object_in_base = target_center_, .skipped = false});
   if (attempts_ >= config_.max_attempts_per_object) {
     skipped_objects_.push_back(target_center_);
@@ -372,7 +363,7 @@ void PickPlaceMission::detect_and_choose(const MissionInput& input) {
   interval_ = grasp::make_cylinder_interval(object, std::max(0.0, eigen.eigenvalues()[1]), interval);
 
   storage_goods_.clear();
-  neighbour_boxes_.clear();
+  neighbour_capsules_.clear();
   placed_before_attempt_ = next_slot_;
   for (std::size_t i = 0; i < detection_.cylinders.size(); ++i) {
     const perception::DetectedCylinder& other = detection_.cylinders[i];
@@ -380,7 +371,7 @@ void PickPlaceMission::detect_and_choose(const MissionInput& input) {
     const Eigen::Vector3d other_base = other.center - 0.5 * other.height * other.axis;
     storage_goods_.push_back(upright_capsule(other_base, other.height, other.radius + 0.005));
     if ((other.center - cylinder.center).head<2>().norm() < kFingerReach) {
-      neighbour_boxes_.push_back(facing_box(other_base, other.height, other.radius + 0.003, approach_));
+      neighbour_capsules_.push_back(upright_capsule(other_base, other.height, other.radius + 0.003));
     }
   }
   const double mid = 0.5 * (interval_.axial_low + interval_.axial_high);

@@ -114,6 +114,9 @@ class PickPlaceMission {
   [[nodiscard]] const std::string& event() const { return event_; }  // what the last phase change did
   [[nodiscard]] const std::vector<PickRecord>& picks() const { return picks_; }
   [[nodiscard]] const std::vector<Incident>& incidents() const { return incidents_; }
+  /// The controller's stack at the last tick of the last failed attempt, rows named by task, for
+  /// `apple hqp solve` (empty before any failure).
+  [[nodiscard]] const hqp::StackFile& failed_attempt_stack() const { return failed_attempt_stack_; }
   [[nodiscard]] const perception::DetectionResult& last_detection() const { return detection_; }
   /// Per-level violations of the last controller tick (empty before the first).
   [[nodiscard]] const std::vector<double>& level_violation() const { return controller_result_.level_violation; }
@@ -172,7 +175,7 @@ class PickPlaceMission {
   Eigen::Vector3d target_center_ = Eigen::Vector3d::Zero();
   std::vector<Capsule> storage_goods_;   // detected neighbours of the target, base frame
   std::vector<Sphere> lying_goods_;      // rejected (not upright) clusters
-  std::vector<Box> neighbour_boxes_;     // the neighbours as boxes facing the approach, for the finger spheres
+  std::vector<Capsule> neighbour_capsules_;  // the neighbours within reach of the open fingers
   grasp::CylinderInterval interval_;
   Eigen::Vector3d approach_ = Eigen::Vector3d::UnitX();   // horizontal, axis towards the palm
   Eigen::Vector3d object_base_in_palm_ = Eigen::Vector3d::Zero();
@@ -191,6 +194,7 @@ class PickPlaceMission {
   std::vector<Eigen::Vector3d> skipped_objects_;
   std::vector<PickRecord> picks_;
   std::vector<Incident> incidents_;
+  hqp::StackFile failed_attempt_stack_;
 };
 
 }  // namespace apple::mission
