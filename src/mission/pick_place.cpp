@@ -353,14 +353,15 @@ void PickPlaceMission::detect_and_choose(const MissionInput& input) {
   target_center_ = cylinder.center;
   approach_ = chosen.approach;
 
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(cylinder.covariance);
   const Cylinder object{.base = cylinder.center - 0.5 * cylinder.height * cylinder.axis,
                         .axis = cylinder.axis,
                         .radius = cylinder.radius,
                         .height = cylinder.height};
   grasp::CylinderIntervalConfig interval = config_.interval;
   interval.sector = chosen.sector;
-  interval_ = grasp::make_cylinder_interval(object, std::max(0.0, eigen.eigenvalues()[1]), interval);
+  // λ₂ of the whole bottle surface (r²/2) from the circle fit, not of the points seen: a one-sided
+  // view shrinks the spread, and with it the shell, until the open fingers cannot reach it.
+  interval_ = grasp::make_cylinder_interval(object, 0.5 * cylinder.radius * cylinder.radius, interval);
 
   storage_goods_.clear();
   neighbour_capsules_.clear();
