@@ -148,6 +148,9 @@ int run(const RunOptions& options) {
   summary["depth_images"] = depth_images;
   summary["scene_image"] = (out / "scene.png").string();
   summary["task_error_plot"] = (out / "task_errors.png").string();
+  summary["task_error_plot_legend"] =
+      "x: simulated time from 0 to the end; y: 2-norm of each priority level's violation, linear, scaled to the "
+      "largest value; level 0 (safety) red, 1 (the phase's goal) green, 2 blue, 3 (posture) grey";
   std::ofstream(out / "summary.json") << summary.dump(2) << "\n";
 
   log->info("done ({}): {} picks in {:.1f} s simulated, {:.1f} s wall ({:.2f}x real time)", mission::to_string(mission.done_reason()),
