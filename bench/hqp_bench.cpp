@@ -19,9 +19,8 @@
 #include <string>
 #include <vector>
 
-#include "apple/control/arm_controller.hpp"
+#include "apple/control/grasp_scene.hpp"
 #include "apple/control/task_library.hpp"
-#include "apple/core/distance.hpp"
 #include "apple/hqp/example_stacks.hpp"
 #include "apple/hqp/reference.hpp"
 #include "apple/hqp/solver.hpp"
@@ -32,20 +31,9 @@ namespace {
 
 using Stacks = std::vector<hqp::Stack>;
 
-// The scene and tasks of grasp_closed_loop_test.cpp: a bottle on the pallet, its neighbour as a
-// capsule obstacle, the pallet top as a plane obstacle.
+// The scene of the controller's closed-loop test (control/grasp_scene.hpp).
 const std::string kUrdfPath = std::string(APPLE_SOURCE_ROOT) + "/models/apple/apple_iiwa14.urdf";
 constexpr double kDt = 0.002;  // s
-const Eigen::Vector3d kBottleBase(0.75, -1.0, 0.144);
-constexpr double kBottleRadius = 0.033;
-constexpr double kBottleHeight = 0.25;
-const double kInnerRadius = 3.0 * kBottleRadius / std::sqrt(2.0) + 0.07;
-const double kOuterRadius = kInnerRadius + 0.04;
-constexpr double kConeHalfAngle = 0.05;
-constexpr double kAimInside = 0.004;      // m
-constexpr double kAimInsideAngle = 0.01;  // rad
-constexpr double kObstacleMargin = 0.02;  // m
-const std::vector<int> kGuardedCapsules = {3, 4, 5, 6, 7, 8};
 // Recorded ticks of each start: runs of consecutive ticks (the warm case then starts mostly from
 // the previous tick, as in the controller) at the start of the motion, half-way and converged.
 constexpr int kRecordedTicks[] = {0, 1, 2, 3, 100, 101, 102, 1000, 1001, 1002};
@@ -53,63 +41,16 @@ constexpr int kStarts = 5;
 
 Stacks record_grasp_stacks() {
   const robot::Model model = robot::Model::from_urdf_file(kUrdfPath);
-  const int palm = model.link_index("palm");
-  const robot::JointVector q_nominal = (robot::JointVector(7) << -0.375, 1.12, -2.42, -1.17, -1.49, 1.83, -1.36).finished();
-  const Capsule neighbour{.a = kBottleBase + Eigen::Vector3d(0.0, -0.16, 0.0),
-                          .b = kBottleBase + Eigen::Vector3d(0.0, -0.16, kBottleHeight),
-                          .radius = kBottleRadius};
-  const Plane pallet_top = Plane::through(kBottleBase, Eigen::Vector3d::UnitZ());
-
+  const control::GraspScene scene = control::grasp_scene();
   control::ArmController controller(model, {.period = kDt});
-  controller.add(std::make_unique<control::JointPositionLimits>(), 0);
-  controller.add(std::make_unique<control::JointVelocityLimits>(), 0);
-  for (const int capsule : kGuardedCapsules) {
-    controller.add(std::make_unique<control::ObstacleDistance>(control::ModelCapsule{capsule}, neighbour, kObstacleMargin),
-                   0, control::TaskDynamics{.gain = 20.0});
-    controller.add(std::make_unique<control::ObstacleDistance>(control::ModelCapsule{capsule}, pallet_top, kObstacleMargin),
-                   0, control::TaskDynamics{.gain = 20.0});
-  }
-  const control::LinkPoint origin{palm, Eigen::Vector3d::Zero()};
-  const control::TaskDynamics interval{.gain = 2.0, .max_rate = 1.0};
-  const Cylinder axis{.base = kBottleBase, .axis = Eigen::Vector3d::UnitZ(), .radius = 0.0, .height = kBottleHeight};
-  Cylinder inner = axis;
-  Cylinder outer = axis;
-  inner.radius = kInnerRadius + kAimInside;
-  outer.radius = kOuterRadius - kAimInside;
-  controller.add(std::make_unique<control::PointCylinder>(origin, inner, control::CylinderRelation::kOutside), 1, interval);
-  controller.add(std::make_unique<control::PointCylinder>(origin, outer, control::CylinderRelation::kInside), 1, interval);
-  controller.add(std::make_unique<control::PointBetweenPlanes>(origin, Eigen::Vector3d::UnitZ(),
-                                                               kBottleBase.z() + 0.3 * kBottleHeight + kAimInside,
-                                                               kBottleBase.z() + 0.7 * kBottleHeight - kAimInside),
-                 1, interval);
-  controller.add(std::make_unique<control::AxisTowardsLine>(control::LinkAxis{palm, Eigen::Vector3d::UnitX()}, origin,
-                                                            Line{kBottleBase, Eigen::Vector3d::UnitZ()},
-                                                            kConeHalfAngle - kAimInsideAngle),
-                 1, interval);
-  controller.add(std::make_unique<control::AxisInCone>(control::LinkAxis{palm, Eigen::Vector3d::UnitZ()},
-                                                       Eigen::Vector3d::UnitZ(), kConeHalfAngle - kAimInsideAngle),
-                 1, interval);
-  controller.add(std::make_unique<control::Posture>(q_nominal), 2, {.gain = 0.5});
+  control::add_scene_safety(controller, scene, 0);
+  control::add_scene_interval(controller, scene, model.link_index("palm"), 1);
+  controller.add(std::make_unique<control::Posture>(scene.q_nominal), 2, {.gain = 0.5});
 
-  robot::KinematicsData data(model);
-  auto clear_of_obstacles = [&](const robot::JointVector& q) {
-    robot::forward_kinematics(model, q, data);
-    for (const int capsule : kGuardedCapsules) {
-      const Capsule c = robot::capsule_in_root(model, data, capsule);
-      if (std::min(distance(c, neighbour).value, distance(c, pallet_top).value) < kObstacleMargin + 0.01) return false;
-    }
-    return true;
-  };
   std::mt19937 rng(777);
   Stacks stacks;
-  for (int start = 0; start < kStarts;) {
-    robot::JointVector q = q_nominal;
-    for (int j = 0; j < 7; ++j) {
-      q[j] = std::clamp(q[j] + std::uniform_real_distribution<double>(-0.5, 0.5)(rng), model.limits(j).lower + 0.06,
-                        model.limits(j).upper - 0.06);
-    }
-    if (!clear_of_obstacles(q)) continue;
-    ++start;
+  for (int start = 0; start < kStarts; ++start) {
+    robot::JointVector q = control::random_start(model, scene, rng);
     for (int tick = 0; tick <= kRecordedTicks[std::size(kRecordedTicks) - 1]; ++tick) {
       const control::ArmTickResult& result = controller.tick(q);
       if (std::find(std::begin(kRecordedTicks), std::end(kRecordedTicks), tick) != std::end(kRecordedTicks)) {

@@ -1,5 +1,5 @@
 apple_add_library(control
-  SOURCES task.cpp task_library.cpp distance_tasks.cpp joint_bounds.cpp arm_controller.cpp
+  SOURCES task.cpp task_library.cpp distance_tasks.cpp joint_bounds.cpp arm_controller.cpp grasp_scene.cpp
   DEPS apple::core apple::robot apple::hqp)
 
 apple_add_test(control_task_library_test SOURCES test/task_library_test.cpp DEPS apple::control)
