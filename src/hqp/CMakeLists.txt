@@ -12,7 +12,7 @@ apple_add_test(hqp_example_stacks_test SOURCES test/example_stacks_test.cpp DEPS
 # check is inline in Eigen's headers, so the library's own objects would not carry it).
 apple_add_test(hqp_solver_malloc_test
   SOURCES test/solver_malloc_test.cpp solver.cpp example_stacks.cpp
-  DEPS Eigen3::Eigen)
+  DEPS Eigen3::Eigen apple_test_support)
 if(TARGET hqp_solver_malloc_test)
   # -UNDEBUG: the malloc check is an eigen_assert, compiled out in Release otherwise.
   target_compile_definitions(hqp_solver_malloc_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)

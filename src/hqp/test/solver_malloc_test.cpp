@@ -1,39 +1,22 @@
 // solve() allocates nothing once its workspace is built: Eigen's runtime malloc check is armed
-// (this target compiles the solver with EIGEN_RUNTIME_NO_MALLOC), and a replaced global operator
-// new counts every other heap allocation.
+// (this target compiles the solver with EIGEN_RUNTIME_NO_MALLOC), and apple_test_support's replaced
+// global operator new counts every other heap allocation.
 
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
+#include "allocation_counter.hpp"
 #include "apple/hqp/example_stacks.hpp"
 #include "apple/hqp/solver.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-// Not inlined, nor the operator deletes: GCC would otherwise pair std::malloc() or std::free()
-// at a call site with `new` or `delete` (-Wmismatched-new-delete).
-__attribute__((noinline)) void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-__attribute__((noinline)) void operator delete(void* p) noexcept { std::free(p); }
-__attribute__((noinline)) void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace apple::hqp {
 namespace {
 
-long allocations_during(const auto& body) {
-  const long before = g_allocations.load();
+std::int64_t allocations_during(const auto& body) {
+  const std::int64_t before = apple::testing::allocation_count();
   Eigen::internal::set_is_malloc_allowed(false);
   body();
   Eigen::internal::set_is_malloc_allowed(true);
-  return g_allocations.load() - before;
+  return apple::testing::allocation_count() - before;
 }
 
 TEST(HqpSolveAllocation, NoHeapAllocationAfterTheWorkspaceIsBuilt) {
@@ -46,7 +29,7 @@ TEST(HqpSolveAllocation, NoHeapAllocationAfterTheWorkspaceIsBuilt) {
       for (const bool warm : {false, true, true}) {
         int iterations = 0;
         HqpStatus status = HqpStatus::bad_input;
-        const long count = allocations_during([&] {
+        const std::int64_t count = allocations_during([&] {
           const HqpResult& result = solve(stack, *ws, {.warm_start = warm});
           status = result.status;
           iterations = result.iterations;
@@ -60,7 +43,7 @@ TEST(HqpSolveAllocation, NoHeapAllocationAfterTheWorkspaceIsBuilt) {
   // Bad input is reported without allocating either.
   Stack bad = make_stack_b();
   bad.levels[1].lb[0] = std::nan("");
-  const long count = allocations_during([&] { EXPECT_EQ(solve(bad, workspace).status, HqpStatus::bad_input); });
+  const std::int64_t count = allocations_during([&] { EXPECT_EQ(solve(bad, workspace).status, HqpStatus::bad_input); });
   EXPECT_EQ(count, 0);
 }
 
