@@ -1,4 +1,4 @@
-// apple bench sim: the default scenario's physics step (real-time factor = timestep / time per
+// apple bench sim: the physics step of scenarios/dense_storage.yaml (real-time factor = timestep / time per
 // step; impl "apple" with the goods asleep as they are at rest, impl "no_sleep" solving every
 // contact of the 24 bottles), one palm depth frame (offscreen render + noise, and the mj_ray
 // reference), one lidar scan.
@@ -18,9 +18,9 @@
 namespace apple::bench {
 namespace {
 
-std::shared_ptr<sim::World> default_world(bool sleep) {
+std::shared_ptr<sim::World> dense_storage_world(bool sleep) {
   const std::string root = APPLE_SOURCE_ROOT;
-  sim::Scenario scenario = sim::load_scenario_file(root + "/scenarios/default.yaml", root);
+  sim::Scenario scenario = sim::load_scenario_file(root + "/scenarios/dense_storage.yaml", root);
   scenario.sleep = sleep;
   auto world = std::make_shared<sim::World>(scenario);
   world->step_for(1.0);  // goods settled (and asleep, with sleeping)
@@ -30,8 +30,8 @@ std::shared_ptr<sim::World> default_world(bool sleep) {
 }  // namespace
 
 void add_sim_cases() {
-  auto world = default_world(true);
-  auto awake = default_world(false);
+  auto world = dense_storage_world(true);
+  auto awake = dense_storage_world(false);
   const std::string physics_case = fmt::format("physics_step_{}ms", std::lround(1e3 * world->timestep_s()));
   add_case(physics_case, "apple", [world](benchmark::State& state) {
     for (auto _ : state) world->step();

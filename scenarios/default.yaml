@@ -1,5 +1,5 @@
 # The embedded default scenario of `apple run` and `apple sim`: the truck beside a storage pallet of
-# 24 bottles, its EUR half-pallet empty. Schema: docs/simulation.md. Paths are relative to the
+# 8 bottles, its EUR half-pallet empty. Schema: docs/simulation.md. Paths are relative to the
 # repository root (or to --root). Poses [x, y, yaw] in m and rad in the hall frame.
 name: default
 seed: 1
@@ -24,7 +24,9 @@ hall:
 pallets:
   - name: storage
     type: eur
-    pose: [0.55, -1.25, 0.0]
-    goods: {type: bottle, rows: 4, columns: 6, pitch: 0.1}
+    pose: [0.65, -1.25, 0.0]
+    # 0.24 m between the bottles of a row: the fully open fingers, closing on a bottle, sweep up to
+    # 0.2 m to either side of it (docs/mission.md, "Closing sweep"); a denser grid is refused.
+    goods: {type: bottle, rows: 2, columns: 4, pitch: [0.24, 0.15]}
 palm_camera:
   noise: true

@@ -6,3 +6,4 @@ apple_add_library(mission_sim SOURCES sim_runner.cpp DEPS apple::mission apple::
 
 apple_add_test(mission_sim_pick_test SOURCES test/sim_pick_test.cpp DEPS apple::mission_sim)
 apple_add_test(mission_target_test SOURCES test/target_test.cpp DEPS apple::mission)
+apple_add_test(mission_robustness_test SOURCES test/robustness_test.cpp DEPS apple::mission_sim)

@@ -67,12 +67,13 @@ void read_safety(const ConfigNode& n, SafetyConfig& s) {
 
 void read_target(const ConfigNode& n, TargetConfig& t) {
   n.expect_only({"neighbour_radius_m", "finger_clearance_rad", "sector_half_angle_rad", "max_facing_angle_rad",
-                 "max_wrist_reach_m", "min_wrist_reach_m", "wrist_behind_palm_m", "same_object_m", "pre_grasp_distance_m",
-                 "pre_grasp_clearance_m", "waypoint_tolerance_m"});
+                 "max_wrist_reach_m", "min_wrist_reach_m", "wrist_behind_palm_m", "sweep_clearance_m", "same_object_m",
+                 "pre_grasp_distance_m", "pre_grasp_clearance_m", "waypoint_tolerance_m"});
   for (auto [key, value] : {std::pair{"neighbour_radius_m", &t.neighbour_radius_m}, {"finger_clearance_rad", &t.finger_clearance_rad},
                             {"sector_half_angle_rad", &t.sector_half_angle_rad}, {"max_facing_angle_rad", &t.max_facing_angle_rad},
                             {"max_wrist_reach_m", &t.max_wrist_reach_m}, {"min_wrist_reach_m", &t.min_wrist_reach_m},
-                            {"wrist_behind_palm_m", &t.wrist_behind_palm_m}, {"same_object_m", &t.same_object_m},
+                            {"wrist_behind_palm_m", &t.wrist_behind_palm_m}, {"sweep_clearance_m", &t.sweep_clearance_m},
+                            {"same_object_m", &t.same_object_m},
                             {"pre_grasp_distance_m", &t.pre_grasp_distance_m}, {"pre_grasp_clearance_m", &t.pre_grasp_clearance_m},
                             {"waypoint_tolerance_m", &t.waypoint_tolerance_m}}) {
     read_positive(n, key, *value);
@@ -88,6 +89,15 @@ void read_pattern(const ConfigNode& n, LayerPattern& p) {
   if (p.rows < 1 || p.columns < 1) n.fail(fmt::format("expected rows and columns >= 1, got {} x {}", p.rows, p.columns));
   read_positive(n, "pitch_x_m", p.pitch_x_m);
   read_positive(n, "pitch_y_m", p.pitch_y_m);
+}
+
+void read_finger(const ConfigNode& n, gripper::FingerGeometry& f) {
+  n.expect_only({"pivot_x_m", "pivot_y_m", "finger_length_m", "phalanx_length_m", "pad_offset_m", "back_offset_m", "palm_front_m"});
+  for (auto [key, value] : {std::pair{"pivot_x_m", &f.pivot_x_m}, {"pivot_y_m", &f.pivot_y_m}, {"finger_length_m", &f.finger_length_m},
+                            {"phalanx_length_m", &f.phalanx_length_m}, {"pad_offset_m", &f.pad_offset_m},
+                            {"back_offset_m", &f.back_offset_m}, {"palm_front_m", &f.palm_front_m}}) {
+    read_positive(n, key, *value);
+  }
 }
 
 void read_gripper(const ConfigNode& n, gripper::GraspExecutorConfig& g) {
@@ -116,7 +126,7 @@ void read_gripper(const ConfigNode& n, gripper::GraspExecutorConfig& g) {
 
 MissionConfig mission_config_from(const ConfigNode& node) {
   node.expect_only({"picks", "max_consecutive_failures", "max_attempts_per_object", "motion", "safety", "target", "pattern",
-                    "detector", "gripper"});
+                    "detector", "gripper", "finger"});
   MissionConfig config;
   read(node, "picks", config.picks);
   read(node, "max_consecutive_failures", config.max_consecutive_failures);
@@ -131,6 +141,7 @@ MissionConfig mission_config_from(const ConfigNode& node) {
   if (auto n = node.find("pattern")) read_pattern(*n, config.pattern);
   if (auto n = node.find("detector")) config.detector = perception::detector_config_from(*n);
   if (auto n = node.find("gripper")) read_gripper(*n, config.gripper);
+  if (auto n = node.find("finger")) read_finger(*n, config.finger);
   return config;
 }
 

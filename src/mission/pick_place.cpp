@@ -20,26 +20,9 @@ using control::ModelCapsule;
 /// Link capsules that can reach goods and the truck: links 3 to 7 and the gripper body.
 constexpr std::array<int, 6> kGuardedCapsules = {3, 4, 5, 6, 7, 8};
 
-// Velvet Fingers 2 geometry in the palm frame (models/apple/apple_iiwa14_vf2.xml): finger pivots at
-// x = 0.121 m, y = +-0.016 m; the pad surface 0.014 m inside the phalanx line; the palm body ends at
-// x = 0.12 m.
-constexpr double kPivotX = 0.121;
-constexpr double kPivotY = 0.016;
-constexpr double kPadOffset = 0.014;
 // The pads give under the holding current: the held bottle sits 0.005 m deeper into them than
 // rigid geometry says (measured in simulation at 1200 mA, mission_sim_pick_test).
 constexpr double kPadCompression = 0.005;
-constexpr double kPalmFront = 0.12;
-
-/// Where the axis of a cylinder of `radius` held between proximal pads at opening `theta` lies on
-/// the palm x axis: the pad line at distance radius from the axis, cos θ (x - x_p) + y_p sin θ =
-/// r + δ; clamped in front of the palm body.
-double held_axis_x(double radius, double theta) {
-  const double c = std::cos(theta);
-  const double front = kPalmFront + radius;
-  if (c < 1e-3) return front;
-  return std::max(front, kPivotX + (radius + kPadOffset - kPadCompression - kPivotY * std::sin(theta)) / c);
-}
 
 /// Spheres along the fully open fingers (0 rad: straight out along the palm's ±y from the pivots),
 /// on the palm link: 6 per finger every 0.025 m to the tip at 0.15 m, 0.014 m in radius round the
@@ -49,16 +32,15 @@ constexpr int kSpheresPerFinger = 6;
 constexpr double kFingerReach = 0.3;  // m: goods farther from the target than this stay clear of the open fingers
 constexpr double kFingerSphereRadius = 0.014;
 constexpr double kFingerSphereStep = 0.025;
-constexpr double kPhalanxLength = 0.075;
 
-std::array<control::LinkSphere, 2 * kSpheresPerFinger> open_finger_spheres(int palm_link) {
+std::array<control::LinkSphere, 2 * kSpheresPerFinger> open_finger_spheres(const gripper::FingerGeometry& finger, int palm_link) {
   std::array<control::LinkSphere, 2 * kSpheresPerFinger> spheres;
   for (int i = 0; i < kSpheresPerFinger; ++i) {
-    const double along = 2.0 * kPhalanxLength - 0.01 - kFingerSphereStep * (kSpheresPerFinger - 1 - i);
+    const double along = finger.finger_length_m - 0.01 - kFingerSphereStep * (kSpheresPerFinger - 1 - i);
     for (int side = 0; side < 2; ++side) {
       const double sign = side == 0 ? 1.0 : -1.0;
       spheres[static_cast<std::size_t>(2 * i + side)] = {
-          .link = palm_link, .center_link = Eigen::Vector3d(kPivotX + 0.003, sign * (kPivotY + along), 0.0), .radius = kFingerSphereRadius};
+          .link = palm_link, .center_link = Eigen::Vector3d(finger.pivot_x_m + 0.003, sign * (finger.pivot_y_m + along), 0.0), .radius = kFingerSphereRadius};
     }
   }
   return spheres;
@@ -179,7 +161,7 @@ void PickPlaceMission::add_safety(bool with_storage_goods, bool with_open_finger
   // The fingers are not in the capsule model: spheres along the open fingers keep them off the
   // neighbours of the target.
   if (!with_open_fingers) return;
-  for (const control::LinkSphere& sphere : open_finger_spheres(palm_link_)) {
+  for (const control::LinkSphere& sphere : open_finger_spheres(config_.finger, palm_link_)) {
     for (const Capsule& neighbour : neighbour_capsules_) {
       controller_.add(std::make_unique<control::ObstacleDistance>(sphere, neighbour, s.finger_margin_m), 0, obstacle);
     }
@@ -235,7 +217,7 @@ void PickPlaceMission::build_stack(Phase phase, const MissionInput& input) {
                                                                   config_.target.pre_grasp_clearance_m),
                       0, {.gain = config_.safety.obstacle_gain});
       const Capsule target_capsule = upright_capsule(interval_.object.base, interval_.object.height, interval_.object.radius);
-      for (const control::LinkSphere& sphere : open_finger_spheres(palm_link_)) {
+      for (const control::LinkSphere& sphere : open_finger_spheres(config_.finger, palm_link_)) {
         controller_.add(std::make_unique<control::ObstacleDistance>(sphere, target_capsule, config_.target.pre_grasp_clearance_m), 0,
                         {.gain = config_.safety.obstacle_gain});
       }
@@ -297,6 +279,8 @@ void PickPlaceMission::fail_attempt(Reason reason, std::string text, const Missi
   }
   holding_object_ = false;
   executor_.open();  // from failed (UT: zero current already) or holding: release and open
+  // The object may still stand where it was: an obstacle on the way out (retreat, sensing).
+  storage_goods_.push_back(upright_capsule(interval_.object.base, interval_.object.height, interval_.object.radius + 0.005));
   const Eigen::Isometry3d T = T_base_palm(input.arm.q);
   retreat_target_ = T.translation() - config_.motion.retreat_back_m * T.linear().col(0) +
                     config_.motion.retreat_up_m * Eigen::Vector3d::UnitZ();
@@ -311,7 +295,9 @@ void PickPlaceMission::detect_and_choose(const MissionInput& input) {
   // Knocked-over goods: skipped with their reason, and kept as obstacles.
   lying_goods_.clear();
   for (const perception::RejectedCluster& rejected : detection_.rejected) {
-    if (rejected.verdict != perception::ClusterVerdict::kTilted && rejected.verdict != perception::ClusterVerdict::kNotRound) continue;
+    // A lying bottle is elongated sideways (tilted), not round from above, or, seen along its
+    // side, fits a huge circle (too wide).
+    if (rejected.verdict == perception::ClusterVerdict::kTooLow) continue;
     lying_goods_.push_back({.center = rejected.mean, .radius = 0.5 * config_.safety.placed_height_m});
     const bool known = std::any_of(skipped_objects_.begin(), skipped_objects_.end(), [&](const Eigen::Vector3d& p) {
       return (p - rejected.mean).head<2>().norm() < 0.1;
@@ -333,7 +319,7 @@ void PickPlaceMission::detect_and_choose(const MissionInput& input) {
   robot::forward_kinematics(model_, input.arm.q, kinematics_);
   const Eigen::Vector3d shoulder = kinematics_.T_root_link[static_cast<std::size_t>(shoulder_link_)].translation();
   const std::vector<Candidate> candidates =
-      rank_targets(detection_.cylinders, shoulder, skipped_objects_, config_.interval, config_.target);
+      rank_targets(detection_.cylinders, shoulder, skipped_objects_, config_.interval, config_.finger, config_.target);
   for (const Candidate& c : candidates) {
     // Blocked and facing-away objects may become pickable once their neighbours are gone: not
     // skipped for good, only counted in the event.
@@ -477,7 +463,7 @@ const MissionOutput& PickPlaceMission::tick(const MissionInput& input) {
         holding_object_ = true;
         const Eigen::Isometry3d T_palm_base = T_base_palm(q).inverse();
         Eigen::Vector3d base = T_palm_base * interval_.object.base;
-        base.x() = held_axis_x(interval_.object.radius, input.gripper.opening_rad);
+        base.x() = gripper::held_axis_x(config_.finger, interval_.object.radius, input.gripper.opening_rad, kPadCompression);
         base.y() = 0.0;
         object_base_in_palm_ = base;
         object_axis_in_palm_ = T_palm_base.linear() * interval_.object.axis;
@@ -544,6 +530,12 @@ const MissionOutput& PickPlaceMission::tick(const MissionInput& input) {
       }
       break;
     case Phase::kRetreat: {
+      // After a failed attempt the fingers may still be round the object: open them before moving,
+      // or the retreat drags it along.
+      if (grasp_tick_.phase == gripper::GraspPhase::kOpening) {
+        phase_start_s_ = input.now_s;
+        break;
+      }
       run_controller(q);
       const bool reached = move_error(q) < m.move_tolerance_m;
       if (gripper_failed) executor_.open();

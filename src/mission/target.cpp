@@ -50,7 +50,8 @@ const char* to_string(Reason reason) {
 
 std::vector<Candidate> rank_targets(std::span<const perception::DetectedCylinder> cylinders,
                                     const Eigen::Vector3d& p_shoulder, std::span<const Eigen::Vector3d> excluded,
-                                    const grasp::CylinderIntervalConfig& interval, const TargetConfig& config) {
+                                    const grasp::CylinderIntervalConfig& interval, const gripper::FingerGeometry& finger,
+                                    const TargetConfig& config) {
   std::vector<Candidate> pickable, rejected;
   for (std::size_t i = 0; i < cylinders.size(); ++i) {
     const perception::DetectedCylinder& c = cylinders[i];
@@ -72,6 +73,31 @@ std::vector<Candidate> rank_targets(std::span<const perception::DetectedCylinder
         if (std::abs(wrap(s * kStep - neighbour)) < config.finger_clearance_rad) free[static_cast<std::size_t>(s)] = false;
       }
     }
+    // The closing fingers sweep a fan from fully open to the pad contact: directions whose fan
+    // reaches a neighbour would push it over.
+    const double inner = interval.sigma_factor * std::sqrt(0.5) * c.radius + interval.clearance;
+    const double rho = inner + 0.5 * interval.shell_width;  // the palm's distance from the axis
+    const double contact = gripper::pad_contact_angle(finger, c.radius, rho);
+    const double swept = std::isnan(contact) ? 0.5 * M_PI : contact;
+    int swept_blocked = 0;
+    Eigen::Vector2d swept_neighbour = Eigen::Vector2d::Zero();
+    for (int s = 0; s < kSamples; ++s) {
+      if (!free[static_cast<std::size_t>(s)]) continue;
+      const Eigen::Vector2d a = horizontal(s * kStep).head<2>();   // axis to palm
+      const Eigen::Vector2d palm_y(a.y(), -a.x());                  // z × (palm x = -a)
+      const Eigen::Vector2d palm = c.center.head<2>() + rho * a;
+      for (std::size_t j = 0; j < cylinders.size(); ++j) {
+        const Eigen::Vector2d d = cylinders[j].center.head<2>() - palm;
+        if (j == i || d.norm() > finger.pivot_x_m + finger.finger_length_m + cylinders[j].radius) continue;
+        const Eigen::Vector2d p_palm(-d.dot(a), d.dot(palm_y));
+        if (gripper::closing_sweep_clearance(finger, swept, p_palm, cylinders[j].radius) < config.sweep_clearance_m) {
+          free[static_cast<std::size_t>(s)] = false;
+          ++swept_blocked;
+          swept_neighbour = cylinders[j].center.head<2>();
+          break;
+        }
+      }
+    }
     const Eigen::Vector2d to_shoulder = (p_shoulder - c.center).head<2>();
     const double facing = std::atan2(to_shoulder.y(), to_shoulder.x());
     const int wanted = static_cast<int>(std::lround(config.sector_half_angle_rad / kStep));
@@ -89,7 +115,9 @@ std::vector<Candidate> rank_targets(std::span<const perception::DetectedCylinder
     }
     if (best < 0) {
       candidate.reason = Reason::kBlocked;
-      candidate.text = "neighbours on every side";
+      candidate.text = swept_blocked > 0 ? fmt::format("the closing fingers would sweep the neighbour at ({:.3f}, {:.3f})",
+                                                      swept_neighbour.x(), swept_neighbour.y())
+                                         : "neighbours on every side";
       rejected.push_back(candidate);
       continue;
     }
@@ -104,8 +132,6 @@ std::vector<Candidate> rank_targets(std::span<const perception::DetectedCylinder
       continue;
     }
     // Wrist point at the centre of the interval.
-    const double inner = interval.sigma_factor * std::sqrt(0.5) * c.radius + interval.clearance;
-    const double rho = inner + 0.5 * interval.shell_width;
     const double z = c.center.z() + (0.5 * (interval.low_fraction + interval.high_fraction) - 0.5) * c.height;
     const Eigen::Vector3d wrist = Eigen::Vector3d(c.center.x(), c.center.y(), z) +
                                   (rho + config.wrist_behind_palm_m) * candidate.approach;

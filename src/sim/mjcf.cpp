@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 #include <string>
 
 #include "apple/sim/world.hpp"
@@ -139,8 +140,12 @@ std::string scene_mjcf(const Scenario& s) {
   // is kFootClearance above the foot's bottom, so a standing good touches its support only by the foot.
   constexpr double kFootHalfHeight = 0.004, kFootClearance = 0.001;
   for (const GoodsSpec& g : s.goods) {
-    const GoodsShape shape = goods_shape(g.type);
+    const GoodsShape& shape = g.shape;
     const double r = shape.radius_m, h = shape.height_m, m = shape.mass_kg;
+    if (!(r > 0.0 && h > 2.0 * r && m > 0.0)) {
+      throw std::invalid_argument(fmt::format("scene_mjcf: good '{}' ({}) has radius {} m, height {} m, mass {} kg: expected positive, "
+                                              "height above the diameter", g.name, g.where, r, h, m));
+    }
     const char* rgba = g.type == GoodsType::kBottle ? "0.25 0.15 0.05 1" : "0.75 0.78 0.8 1";
     out += fmt::format("    <body name=\"{}\" pos=\"{:.6f} {:.6f} {:.6f}\">\n      <freejoint/>\n", g.name,
                        g.p_world_bottom.x(), g.p_world_bottom.y(), g.p_world_bottom.z() + 0.5 * h + 1e-4);

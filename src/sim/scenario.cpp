@@ -52,10 +52,10 @@ void check_no_overlap(const Scenario& scenario) {
   // Goods against goods: upright cylinders.
   for (std::size_t i = 0; i < scenario.goods.size(); ++i) {
     const GoodsSpec& a = scenario.goods[i];
-    const GoodsShape sa = goods_shape(a.type);
+    const GoodsShape& sa = a.shape;
     for (std::size_t j = 0; j < i; ++j) {
       const GoodsSpec& b = scenario.goods[j];
-      const GoodsShape sb = goods_shape(b.type);
+      const GoodsShape& sb = b.shape;
       const double horizontal = (a.p_world_bottom - b.p_world_bottom).head<2>().norm();
       const bool vertical = a.p_world_bottom.z() < b.p_world_bottom.z() + sb.height_m &&
                             b.p_world_bottom.z() < a.p_world_bottom.z() + sa.height_m;
@@ -173,21 +173,28 @@ Scenario load_scenario(const ConfigNode& node, const std::filesystem::path& root
         const GoodsType type = read_goods_type((*goods)["type"]);
         const int rows = goods->get<int>("rows");
         const int columns = goods->get<int>("columns");
-        const double pitch = goods->get<double>("pitch");
+        // pitch: one value for both directions, or [along the columns (x), along the rows (y)].
+        const ConfigNode pitch_node = (*goods)["pitch"];
+        const std::vector<double> pitch =
+            pitch_node.is_sequence() ? read_fixed(pitch_node, 2) : std::vector<double>(2, pitch_node.as<double>());
         const Eigen::Vector3d size = pallet_size(pallet.type);
         const double r = goods_shape(type).radius_m;
         if (rows < 1 || columns < 1) goods->fail("expected rows and columns >= 1");
-        if (pitch < 2.0 * r) (*goods)["pitch"].fail(fmt::format("{} m is less than the diameter {} m: goods inside each other", pitch, 2.0 * r));
-        if ((columns - 1) * pitch + 2.0 * r > size.x() || (rows - 1) * pitch + 2.0 * r > size.y()) {
-          goods->fail(fmt::format("{} x {} goods at pitch {} m do not fit on a {} x {} m pallet", rows, columns, pitch, size.x(), size.y()));
+        if (std::min(pitch[0], pitch[1]) < 2.0 * r) {
+          pitch_node.fail(fmt::format("{} m is less than the diameter {} m: goods inside each other", std::min(pitch[0], pitch[1]), 2.0 * r));
+        }
+        if ((columns - 1) * pitch[0] + 2.0 * r > size.x() || (rows - 1) * pitch[1] + 2.0 * r > size.y()) {
+          goods->fail(fmt::format("{} x {} goods at pitch {} x {} m do not fit on a {} x {} m pallet", rows, columns, pitch[0], pitch[1],
+                                  size.x(), size.y()));
         }
         const double c = std::cos(pallet.pose.yaw), s = std::sin(pallet.pose.yaw);
         for (int row = 0; row < rows; ++row) {
           for (int col = 0; col < columns; ++col) {
-            const double px = (col - 0.5 * (columns - 1)) * pitch;
-            const double py = (row - 0.5 * (rows - 1)) * pitch;
+            const double px = (col - 0.5 * (columns - 1)) * pitch[0];
+            const double py = (row - 0.5 * (rows - 1)) * pitch[1];
             GoodsSpec spec{.name = fmt::format("{}_{}_{:02d}", pallet.name, to_string(type), row * columns + col),
                            .type = type,
+                           .shape = goods_shape(type),
                            .p_world_bottom = {pallet.pose.x + c * px - s * py, pallet.pose.y + s * px + c * py, size.z()},
                            .where = goods->where()};
             scenario.goods.push_back(spec);
@@ -200,10 +207,17 @@ Scenario load_scenario(const ConfigNode& node, const std::filesystem::path& root
   if (auto objects = node.find("objects")) {
     for (std::size_t i = 0; i < objects->size(); ++i) {
       const ConfigNode o = objects->at(i);
-      o.expect_only({"name", "type", "position"});
+      o.expect_only({"name", "type", "position", "radius"});
       const auto p = read_fixed(o["position"], 3);
+      const GoodsType type = read_goods_type(o["type"]);
+      GoodsShape shape = goods_shape(type);
+      if (auto radius = o.find("radius")) {
+        shape.radius_m = radius->as<double>();
+        if (!(shape.radius_m >= 0.01 && shape.radius_m <= 0.1)) radius->fail(fmt::format("expected 0.01 to 0.1 m, got {}", shape.radius_m));
+      }
       scenario.goods.push_back({.name = o.get_or<std::string>("name", fmt::format("object_{}", i)),
-                                .type = read_goods_type(o["type"]),
+                                .type = type,
+                                .shape = shape,
                                 .p_world_bottom = {p[0], p[1], p[2]},
                                 .where = o.where()});
     }

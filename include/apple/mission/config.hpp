@@ -7,6 +7,7 @@
 
 #include "apple/core/config.hpp"
 #include "apple/grasp/interval.hpp"
+#include "apple/gripper/finger_geometry.hpp"
 #include "apple/gripper/grasp_executor.hpp"
 #include "apple/perception/detector.hpp"
 #include "apple/robot/model.hpp"
@@ -24,6 +25,7 @@ struct TargetConfig {
   double max_wrist_reach_m = 0.78;      // shoulder (iiwa_link_2) to wrist (iiwa_link_6), < 0.42 + 0.40
   double min_wrist_reach_m = 0.43;     // the iiwa folds to at most 2.04 rad at joint 4 (0.05 rad margin): 0.43 m
   double wrist_behind_palm_m = 0.19;    // flange 0.126 + gripper 0.065 behind the palm origin
+  double sweep_clearance_m = 0.01;      // the closing fingers pass the neighbours by at least this
   double same_object_m = 0.03;          // detections closer than this are the same object
   double pre_grasp_distance_m = 0.05;   // pre-grasp point this far outside the interval's outer radius
   double pre_grasp_clearance_m = 0.02;  // gripper body from the target on the way to the pre-grasp point
@@ -78,7 +80,7 @@ struct MotionConfig {
   double place_gain = 3.0;
   double place_max_rate = 0.3;
   double retreat_back_m = 0.10;           // along -approach
-  double retreat_up_m = 0.10;
+  double retreat_up_m = 0.15;             // the palm then clears the tops of the goods it grasped among
   double posture_gain = 0.5;
   double approach_timeout_s = 4.0;
   double move_timeout_s = 4.0;
@@ -103,11 +105,13 @@ struct MissionConfig {
   grasp::Aim place_aim;
   /// The library defaults (calibrated on the simulated Velvet Fingers 2, LT with inrush blanking).
   gripper::GraspExecutorConfig gripper;
+  gripper::FingerGeometry finger;
 };
 
 /// Reads a MissionConfig; every key is optional (defaults above). Keys: picks,
 /// max_consecutive_failures, max_attempts_per_object, and maps motion, safety, target, pattern,
-/// detector (perception::detector_config_from), gripper (GraspExecutorConfig member names) with the
+/// detector (perception::detector_config_from), gripper (GraspExecutorConfig member names), finger
+/// (gripper::FingerGeometry member names) with the
 /// member names above. Unknown keys throw ConfigError naming file, line and key.
 [[nodiscard]] MissionConfig mission_config_from(const ConfigNode& node);
 

@@ -6,7 +6,9 @@
 // `finger_clearance_rad` from the direction of every neighbour within `neighbour_radius_m`, (2) θ is
 // within `max_facing_angle_rad` of the direction to the arm's shoulder, and (3) the wrist point of
 // the grasp, `wrist_behind_palm_m` behind the palm at the interval's centre, is within the arm's
-// reach of the shoulder. Directions are sampled at 1 degree (360 samples, obviously correct); the
+// reach of the shoulder, and (4) the fingers, closing from fully open to the pad contact with the
+// palm at the shell's middle, pass every neighbour by `sweep_clearance_m`
+// (gripper::closing_sweep_clearance): a neighbour in that fan would be pushed over. Directions are sampled at 1 degree (360 samples, obviously correct); the
 // chosen θ is the sample nearest the shoulder direction whose free arc holds a sector of
 // `sector_half_angle_rad` each side (or the widest free arc if none does). Pickable objects are
 // ranked by the wrist's distance from the shoulder, nearest first.
@@ -19,6 +21,7 @@
 #include <vector>
 
 #include "apple/grasp/interval.hpp"
+#include "apple/gripper/finger_geometry.hpp"
 #include "apple/mission/config.hpp"
 #include "apple/perception/detector.hpp"
 
@@ -59,6 +62,7 @@ struct Candidate {
                                                   const Eigen::Vector3d& p_shoulder,
                                                   std::span<const Eigen::Vector3d> excluded,
                                                   const grasp::CylinderIntervalConfig& interval,
+                                                  const gripper::FingerGeometry& finger,
                                                   const TargetConfig& config);
 
 /// The slot positions (base frame, on the deck top) of one layer, farthest from `p_arm_base` first.

@@ -42,6 +42,7 @@ struct Pose2 {
 struct GoodsSpec {
   std::string name;           // unique MuJoCo body name, "storage_bottle_07", "object_2"
   GoodsType type = GoodsType::kBottle;
+  GoodsShape shape{};          // goods_shape(type), or an object's own radius
   Eigen::Vector3d p_world_bottom = Eigen::Vector3d::Zero();  // m, centre of the bottom face
   std::string where;          // "file:line: key 'pallets.0.goods'", for messages
 };

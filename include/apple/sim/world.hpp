@@ -28,6 +28,8 @@ struct mjData_;
 namespace apple::sim {
 
 /// The scenario's MJCF scene text (the robot pieces are <include>d by file name, see world.cpp).
+/// Throws std::invalid_argument naming the good for a GoodsShape that is not positive or is not
+/// taller than its diameter (the capsule-and-foot collision model needs both).
 [[nodiscard]] std::string scene_mjcf(const Scenario& scenario);
 
 /// Tunable constants of the gripper's motor and belt model (docs/simulation.md, "Belt model").

@@ -1,4 +1,4 @@
-// Cross-library check: the palm cloud of the default scenario, through perception::detect_objects,
+// Cross-library check: the palm cloud of the dense storage scenario, through perception::detect_objects,
 // finds the bottles the scenario placed within the detector's accuracy goals (docs/perception.md:
 // centre error median <= 5 mm, radius error median <= 3 mm).
 
@@ -48,7 +48,7 @@ std::vector<int> visible_goods(const World& world, const perception::DepthCamera
 }
 
 TEST(SimDetector, PalmCloudOfTheDefaultScenarioFindsTheVisibleBottles) {
-  World world(testing::default_scenario());
+  World world(testing::dense_storage_scenario());
   world.step_for(0.5);  // goods settled (and asleep)
   perception::DepthFrame frame;
   ASSERT_EQ(world.palm_camera().capture(frame), perception::DepthCameraStatus::kOk);

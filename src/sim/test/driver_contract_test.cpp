@@ -20,12 +20,12 @@ TEST(SimDrivers, GripperDriverContract) {
 }
 
 TEST(SimDrivers, DepthCameraContract) {
-  World world(testing::default_scenario());
+  World world(testing::dense_storage_scenario());
   apple::testing::check_depth_camera_contract(world.palm_camera(), [&](double s) { world.step_for(s); });
 }
 
 TEST(SimDrivers, LidarContract) {
-  World world(testing::default_scenario());
+  World world(testing::dense_storage_scenario());
   apple::testing::check_lidar_contract(world.lidar(), [&](double s) { world.step_for(s); });
 }
 

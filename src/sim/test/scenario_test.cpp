@@ -22,9 +22,9 @@ std::string error_of(const std::string& text) {
 
 const std::string kHead = "name: bad\nseed: 3\n";
 
-TEST(Scenario, DefaultHasTheTruckAndTwentyFourBottlesOnTheStoragePallet) {
-  const Scenario s = testing::default_scenario();
-  EXPECT_EQ(s.name, "default");
+TEST(Scenario, DenseStorageHasTheTruckAndTwentyFourBottlesOnTheStoragePallet) {
+  const Scenario s = testing::dense_storage_scenario();
+  EXPECT_EQ(s.name, "dense_storage");
   EXPECT_TRUE(s.half_pallet_on_forks);
   ASSERT_EQ(s.pallets.size(), 1U);
   EXPECT_EQ(s.pallets[0].type, PalletType::kEur);
@@ -90,6 +90,30 @@ TEST(Scenario, GoodsPitchBelowTheDiameterIsRejected) {
                                  "pallets:\n  - name: p\n    type: eur\n    pose: [2, 2, 0]\n    goods: {type: bottle, rows: 2, columns: 2, pitch: 0.05}\n");
   EXPECT_NE(e.find("pallets[0].goods.pitch"), std::string::npos) << e;
   EXPECT_NE(e.find("bad.yaml:12"), std::string::npos) << e;
+}
+
+TEST(Scenario, GoodsPitchPerDirectionSpacesColumnsAndRows) {
+  const Scenario s = load_scenario(ConfigNode::parse(kHead + testing::robot_block() +
+                                                         "pallets:\n  - name: p\n    type: eur\n    pose: [2, 2, 0]\n"
+                                                         "    goods: {type: bottle, rows: 2, columns: 3, pitch: [0.24, 0.15]}\n",
+                                                     "grid.yaml"),
+                                   testing::kRoot);
+  ASSERT_EQ(s.goods.size(), 6U);
+  EXPECT_NEAR(s.goods[1].p_world_bottom.x() - s.goods[0].p_world_bottom.x(), 0.24, 1e-12);  // along a row
+  EXPECT_NEAR(s.goods[3].p_world_bottom.y() - s.goods[0].p_world_bottom.y(), 0.15, 1e-12);  // next row
+  EXPECT_NEAR(s.goods[0].p_world_bottom.x(), 2.0 - 0.24, 1e-12);                            // centred on the deck
+}
+
+TEST(Scenario, ObjectRadiusOverridesTheTypeAndIsRangeChecked) {
+  const Scenario s = load_scenario(
+      ConfigNode::parse(kHead + testing::robot_block() + "objects:\n  - {type: bottle, position: [1, 1, 0], radius: 0.04}\n", "r.yaml"),
+      testing::kRoot);
+  ASSERT_EQ(s.goods.size(), 1U);
+  EXPECT_DOUBLE_EQ(s.goods[0].shape.radius_m, 0.04);
+  EXPECT_DOUBLE_EQ(s.goods[0].shape.height_m, goods_shape(GoodsType::kBottle).height_m);
+  const std::string e = error_of(kHead + testing::robot_block() + "objects:\n  - {type: can, position: [1, 1, 0], radius: 0.5}\n");
+  EXPECT_NE(e.find("objects[0].radius"), std::string::npos) << e;
+  EXPECT_NE(e.find("expected 0.01 to 0.1 m, got 0.5"), std::string::npos) << e;
 }
 
 TEST(Scenario, WrongNumberOfJointsNamesTheKey) {

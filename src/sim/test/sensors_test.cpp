@@ -52,7 +52,7 @@ TEST(PalmCamera, RecoversTheFloorPlaneDistanceWithinTheNoiseModel) {
 }
 
 TEST(PalmCamera, RenderedDepthEqualsTheRayCastReference) {
-  World world(testing::default_scenario());
+  World world(testing::dense_storage_scenario());
   const mjModel* m = world.model();
   const int cam = mj_name2id(m, mjOBJ_CAMERA, "palm_camera");
   constexpr int kW = 64, kH = 48;  // same field of view, fewer pixels for the slow reference

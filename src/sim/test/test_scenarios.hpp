@@ -26,8 +26,8 @@ inline Scenario small_scenario(const std::string& extra = "", std::uint64_t seed
   return load_scenario(ConfigNode::parse(text, "test.yaml"), kRoot);
 }
 
-inline Scenario default_scenario() {
-  return load_scenario_file(std::string(kRoot) + "/scenarios/default.yaml", kRoot);
+inline Scenario dense_storage_scenario() {
+  return load_scenario_file(std::string(kRoot) + "/scenarios/dense_storage.yaml", kRoot);
 }
 
 }  // namespace apple::sim::testing

@@ -73,7 +73,7 @@ TEST(World, PalmCameraMatchesTheOpticalFrameOfTheUrdf) {
 }
 
 TEST(World, SameSeedSameStateAfterManySteps) {
-  const Scenario scenario = testing::default_scenario();
+  const Scenario scenario = testing::dense_storage_scenario();
   World a(scenario), b(scenario);
   robot::ArmCommand command{.mode = robot::ArmCommandMode::kVelocity, .q = {}, .qd = robot::JointVector::Constant(7, 0.3)};
   ASSERT_EQ(a.arm().command(command), robot::ArmStatus::kOk);
@@ -87,7 +87,7 @@ TEST(World, SameSeedSameStateAfterManySteps) {
 
 TEST(World, BottlesStandStillOnTheStoragePalletForTenSeconds) {
   // The contact model itself, without sleeping: every step solves the bottles' contacts.
-  Scenario scenario = testing::default_scenario();
+  Scenario scenario = testing::dense_storage_scenario();
   scenario.sleep = false;
   World world(scenario);
   const std::string bottle = world.scenario().goods.front().name;
@@ -105,9 +105,9 @@ TEST(World, BottlesStandStillOnTheStoragePalletForTenSeconds) {
 }
 
 TEST(World, GoodsAtRestFallAsleepWhereThePhysicsRestsThem) {
-  Scenario awake_scenario = testing::default_scenario();
+  Scenario awake_scenario = testing::dense_storage_scenario();
   awake_scenario.sleep = false;
-  World sleeping(testing::default_scenario()), awake(awake_scenario);
+  World sleeping(testing::dense_storage_scenario()), awake(awake_scenario);
   sleeping.step_for(1.0);
   awake.step_for(1.0);
   // 24 bottles and the half pallet on the forks.
@@ -127,8 +127,9 @@ TEST(World, GoodsAtRestFallAsleepWhereThePhysicsRestsThem) {
 // A bottle dropped across two sleeping bottles lands on them, as without sleeping: a mover wakes
 // the sleepers before it reaches them, so they are never passed through.
 TEST(World, ADroppedBottleWakesTheSleepingBottlesItLandsOn) {
-  Scenario scenario = testing::default_scenario();
-  scenario.goods.push_back({.name = "dropped", .type = GoodsType::kBottle, .p_world_bottom = {3.0, 3.0, 0.0}, .where = "test"});
+  Scenario scenario = testing::dense_storage_scenario();
+  scenario.goods.push_back({.name = "dropped", .type = GoodsType::kBottle, .shape = goods_shape(GoodsType::kBottle),
+                            .p_world_bottom = {3.0, 3.0, 0.0}, .where = "test"});
   Scenario awake_scenario = scenario;
   awake_scenario.sleep = false;
   World sleeping(scenario), awake(awake_scenario);

@@ -1,0 +1,104 @@
+// Finger geometry against brute force: the contact angle is where the densely sampled pad first
+// touches the cylinder, the swept clearance is the minimum over densely sampled finger points, and
+// held_axis_x inverts pad_contact_angle.
+#include "apple/gripper/finger_geometry.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+namespace apple::gripper {
+namespace {
+
+const FingerGeometry kFinger;
+
+/// Distance from the axis (x, 0) to the pad surface of the +y finger at θ, by sampling 1,000 points.
+double pad_distance_sampled(double theta, double axis_x) {
+  const Eigen::Vector2d pivot(kFinger.pivot_x_m, kFinger.pivot_y_m);
+  const Eigen::Vector2d u(std::sin(theta), std::cos(theta));
+  const Eigen::Vector2d inward(std::cos(theta), -std::sin(theta));  // the pad's normal, towards the other finger
+  double best = std::numeric_limits<double>::infinity();
+  for (int i = 0; i <= 1000; ++i) {
+    const Eigen::Vector2d pad = pivot + (kFinger.finger_length_m * i / 1000.0) * u + kFinger.pad_offset_m * inward;
+    best = std::min(best, (pad - Eigen::Vector2d(axis_x, 0.0)).norm());
+  }
+  return best;
+}
+
+TEST(FingerGeometry, ContactAngleIsWhereTheSampledPadFirstTouches) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> radius(0.02, 0.045), axis(0.16, 0.25);
+  int checked = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const double r = radius(rng), x = axis(rng);
+    const double theta = pad_contact_angle(kFinger, r, x);
+    if (std::isnan(theta)) continue;
+    ++checked;
+    // Touching at θ (within the sampling), clear of the object a little earlier.
+    EXPECT_NEAR(pad_distance_sampled(theta, x), r, 2e-4) << "r " << r << " x " << x;
+    EXPECT_GT(pad_distance_sampled(theta - 0.02, x), r) << "r " << r << " x " << x;
+  }
+  EXPECT_GT(checked, 150);
+}
+
+TEST(FingerGeometry, NoContactForAnAxisBetweenThePivotsOrBeyondTheTips) {
+  EXPECT_TRUE(std::isnan(pad_contact_angle(kFinger, 0.033, kFinger.pivot_x_m)));
+  EXPECT_TRUE(std::isnan(pad_contact_angle(kFinger, 0.033, kFinger.pivot_x_m + 0.3)));
+}
+
+TEST(FingerGeometry, HeldAxisInvertsTheContactAngle) {
+  for (double r = 0.025; r <= 0.045; r += 0.005) {
+    for (double x = 0.17; x <= 0.22; x += 0.01) {
+      const double theta = pad_contact_angle(kFinger, r, x);
+      if (std::isnan(theta)) continue;
+      EXPECT_NEAR(held_axis_x(kFinger, r, theta), x, 1e-12) << "r " << r << " x " << x;
+      // A compressed pad holds the object deeper by compression / cos θ.
+      EXPECT_NEAR(held_axis_x(kFinger, r, theta, 0.005), x - 0.005 / std::cos(theta), 1e-12);
+    }
+  }
+  EXPECT_DOUBLE_EQ(held_axis_x(kFinger, 0.033, 0.5 * M_PI), kFinger.palm_front_m + 0.033);
+}
+
+TEST(FingerGeometry, SweepClearanceMatchesDenseSampling) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> px(0.0, 0.35), py(-0.3, 0.3), radius(0.02, 0.05), closed(0.0, 1.5);
+  for (int trial = 0; trial < 300; ++trial) {
+    const Eigen::Vector2d p(px(rng), py(rng));
+    const double r = radius(rng), theta_end = closed(rng);
+    double sampled = std::numeric_limits<double>::infinity();
+    for (int k = 0; k <= 300; ++k) {
+      const double theta = theta_end * k / 300.0;
+      for (const double side : {1.0, -1.0}) {
+        for (int i = 0; i <= 300; ++i) {
+          const double along = kFinger.finger_length_m * i / 300.0;
+          const Eigen::Vector2d q(kFinger.pivot_x_m + along * std::sin(theta), side * (kFinger.pivot_y_m + along * std::cos(theta)));
+          // The pad side faces the other finger (towards the palm's x axis at θ = π/2, forward at 0).
+          const Eigen::Vector2d pad_normal(std::cos(theta), -side * std::sin(theta));
+          const double thickness = (p - Eigen::Vector2d(kFinger.pivot_x_m, side * kFinger.pivot_y_m)).dot(pad_normal) >= 0.0
+                                       ? kFinger.pad_offset_m
+                                       : kFinger.back_offset_m;
+          sampled = std::min(sampled, (q - p).norm() - thickness - r);
+        }
+      }
+    }
+    // The function samples θ every 0.01 rad (1.5 mm at the tip); the reference every ≤ 0.005 rad.
+    EXPECT_NEAR(closing_sweep_clearance(kFinger, theta_end, p, r), sampled, 1.6e-3) << "p " << p.transpose() << " θ " << theta_end;
+  }
+}
+
+TEST(FingerGeometry, SweepReachesTheTargetAtContact) {
+  // At the contact angle the pad touches the target: the swept clearance to the target disc is zero
+  // (the pad side faces it).
+  const double r = 0.033, x = 0.185;
+  const double theta = pad_contact_angle(kFinger, r, x);
+  ASSERT_FALSE(std::isnan(theta));
+  EXPECT_NEAR(closing_sweep_clearance(kFinger, theta, Eigen::Vector2d(x, 0.0), r), 0.0, 1e-3);
+  // A neighbour 0.1 m beside the target in its row is swept through; one 0.22 m beside it is clear.
+  EXPECT_LT(closing_sweep_clearance(kFinger, theta, Eigen::Vector2d(x, 0.1), r), 0.0);
+  EXPECT_GT(closing_sweep_clearance(kFinger, theta, Eigen::Vector2d(x, 0.22), r), 0.0);
+}
+
+}  // namespace
+}  // namespace apple::gripper

@@ -1,0 +1,270 @@
+// Robustness of the pick-and-place mission in simulation: the world or a driver misbehaves between
+// ticks and the mission must report it as an Incident, give the object up or retry, and end. Each
+// test runs its own sense -> tick -> act loop (as run_mission does) with a hook on either side of
+// the tick: one takes the bottle away after detection, one knocks a bottle over, one injects an
+// over-current at the gripper's read boundary, one places a bottle out of the arm's reach.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "apple/mission/sim_runner.hpp"
+#include "mission_scenarios.hpp"
+
+namespace apple::mission {
+namespace {
+
+constexpr double kDeckTop = 0.144;        // m, storage pallet deck (world z)
+constexpr double kBottleRadius = 0.033;   // m
+constexpr double kBottleHalfHeight = 0.125;  // m: a bottle's body origin is its centre
+constexpr double kMaxSimS = 20.0;         // s of simulated time per test
+
+std::string bottle_at(const std::string& name, double x, double y) {
+  return "  - {name: " + name + ", type: bottle, position: [" + std::to_string(x) + ", " + std::to_string(y) + ", 0.144]}\n";
+}
+
+MissionConfig one_pick() {
+  MissionConfig config;
+  config.picks = 1;
+  return config;
+}
+
+/// Called on every tick: `before_tick` may rewrite the sensed input (a faulty driver), `after_tick`
+/// sees the output and may move things in the world before the physics steps.
+struct TickHooks {
+  std::function<void(MissionInput&)> before_tick;
+  std::function<void(const MissionOutput&)> after_tick;
+};
+
+/// One simulated world and mission, ticked by `run` like run_mission, with hooks between the ticks.
+struct SimMission {
+  SimMission(const std::string& objects, std::uint64_t seed)
+      : world(testing::storage_scenario(objects, seed)),
+        model(robot::Model::from_urdf_file(world.scenario().urdf)),
+        mission(model, one_pick()),
+        runner(world, mission) {
+    std::cout << "scenario seed " << seed << "\n";
+  }
+
+  /// Ticks until the mission is done, the driver faults or `max_sim_s` passed; prints the phase
+  /// changes and, at the end, the incidents.
+  RunStatus run(double max_sim_s, const TickHooks& hooks = {}) {
+    RunStatus status = RunStatus::kTimeLimit;
+    while (world.time_s() < max_sim_s) {
+      if (runner.sense(input) != RunStatus::kRunning) {
+        status = RunStatus::kDriverFault;
+        break;
+      }
+      if (hooks.before_tick) hooks.before_tick(input);
+      const MissionOutput& output = mission.tick(input);
+      if (output.detected) ++detections;
+      if (output.phase_changed) {
+        phases.push_back(mission.phase());
+        std::cout << input.now_s << " s " << to_string(mission.phase()) << ": " << mission.event() << "\n";
+      }
+      if (hooks.after_tick) hooks.after_tick(output);
+      if (mission.phase() == Phase::kDone) {
+        status = RunStatus::kDone;
+        break;
+      }
+      if (runner.act(output) != RunStatus::kRunning) {
+        status = RunStatus::kDriverFault;
+        break;
+      }
+    }
+    for (const Incident& i : mission.incidents()) {
+      std::cout << "incident at " << i.time_s << " s " << to_string(i.reason) << (i.skipped ? " (skipped)" : "") << ": " << i.text
+                << " at " << i.object_in_base.transpose() << "\n";
+    }
+    std::cout << "run " << to_string(status) << " after " << world.time_s() << " s simulated, done "
+              << to_string(mission.done_reason()) << ", " << mission.picks().size() << " picks, " << detections << " detections\n";
+    if (status == RunStatus::kDriverFault) std::cout << "driver fault: " << runner.error() << "\n";
+    return status;
+  }
+
+  [[nodiscard]] Eigen::Vector3d p_base_body(const std::string& name) const {
+    return (world.T_world_base().inverse() * world.T_world_body(name)).translation();
+  }
+  [[nodiscard]] int attempts_failed() const {
+    return static_cast<int>(std::count_if(mission.incidents().begin(), mission.incidents().end(),
+                                          [](const Incident& i) { return !i.skipped; }));
+  }
+
+  sim::World world;
+  robot::Model model;
+  PickPlaceMission mission;
+  SimRunner runner;
+  MissionInput input;
+  int detections = 0;         // ticks that ran the detector
+  std::vector<Phase> phases;  // every phase entered, in order
+};
+
+/// The phases entered after the first one equal to `from`, in order.
+std::vector<Phase> phases_after(const std::vector<Phase>& phases, Phase from) {
+  const auto it = std::find(phases.begin(), phases.end(), from);
+  return it == phases.end() ? std::vector<Phase>{} : std::vector<Phase>(it + 1, phases.end());
+}
+
+TEST(MissionRobustness, BottleTakenAwayAfterDetectionFailsAsNothingInsideAndEndsOnAFreshDetection) {
+  SimMission sim(bottle_at("bottle", 0.75, -1.1), 3);
+  // The base frame is the hall frame here (truck at the origin, yaw 0): incidents compare with it.
+  ASSERT_TRUE(sim.world.T_world_base().isApprox(Eigen::Isometry3d::Identity(), 1e-9));
+  bool taken = false;
+  TickHooks hooks;
+  hooks.after_tick = [&](const MissionOutput& output) {
+    if (taken || !output.phase_changed || sim.mission.phase() != Phase::kApproach) return;
+    // Someone takes the bottle while the hand approaches it: onto the hall floor, far away.
+    sim.world.set_free_body_pose("bottle", Eigen::Isometry3d(Eigen::Translation3d(3.0, 3.0, kBottleHalfHeight + 1e-4)));
+    taken = true;
+  };
+  const RunStatus status = sim.run(kMaxSimS, hooks);
+  ASSERT_TRUE(taken) << "the mission never approached the bottle";
+  ASSERT_EQ(status, RunStatus::kDone);
+
+  // The fingers closed on nothing: one failed attempt, nothing_inside, not given up (one attempt).
+  ASSERT_EQ(sim.attempts_failed(), 1);
+  const Incident& failure = sim.mission.incidents().front();
+  EXPECT_EQ(failure.reason, Reason::kNothingInside) << failure.text;
+  EXPECT_FALSE(failure.skipped);
+  EXPECT_LT((failure.object_in_base - Eigen::Vector3d(0.75, -1.1, kDeckTop + kBottleHalfHeight)).head<2>().norm(), 0.03);
+  // Then it retreats and looks again rather than grasping from the old detection.
+  const std::vector<Phase> after_grasp = phases_after(sim.phases, Phase::kGrasp);
+  EXPECT_EQ(after_grasp, (std::vector<Phase>{Phase::kRetreat, Phase::kSensing, Phase::kCapture, Phase::kDone}));
+  EXPECT_GE(sim.detections, 2);
+  EXPECT_EQ(sim.mission.done_reason(), DoneReason::kNothingPickable);
+  EXPECT_TRUE(sim.mission.picks().empty());
+}
+
+TEST(MissionRobustness, LyingBottleIsSkippedAndKeptClearOfWhileTheUprightOneIsPlaced) {
+  SimMission sim(bottle_at("bottle", 0.75, -1.1) + bottle_at("knocked", 0.45, -1.1), 3);
+  ASSERT_TRUE(sim.world.T_world_base().isApprox(Eigen::Isometry3d::Identity(), 1e-9));
+  // Knocked over before the first tick: axis along y, resting on its side on the deck.
+  Eigen::Isometry3d T_world_knocked = Eigen::Isometry3d::Identity();
+  T_world_knocked.translate(Eigen::Vector3d(0.45, -1.1, kDeckTop + kBottleRadius));
+  T_world_knocked.rotate(Eigen::AngleAxisd(0.5 * M_PI, Eigen::Vector3d::UnitX()));
+  sim.world.set_free_body_pose("knocked", T_world_knocked);
+  const RunStatus status = sim.run(kMaxSimS);
+  ASSERT_EQ(status, RunStatus::kDone);
+
+  const Eigen::Vector3d p_knocked = sim.p_base_body("knocked");
+  std::cout << "knocked-over bottle at " << p_knocked.transpose() << "\n";
+  const auto& incidents = sim.mission.incidents();
+  const auto lying = std::find_if(incidents.begin(), incidents.end(), [](const Incident& i) { return i.reason == Reason::kLying; });
+  ASSERT_NE(lying, incidents.end()) << "the knocked-over bottle was not reported";
+  EXPECT_TRUE(lying->skipped);
+  EXPECT_LT((lying->object_in_base - p_knocked).head<2>().norm(), 0.15);
+  // Reported once, though every detection sees it again.
+  EXPECT_EQ(std::count_if(incidents.begin(), incidents.end(), [](const Incident& i) { return i.reason == Reason::kLying; }), 1);
+  // The arm kept off it (a level-0 obstacle): it lies where it was put.
+  EXPECT_LT((p_knocked - T_world_knocked.translation()).head<2>().norm(), 0.02);
+
+  // The upright bottle is still picked and stands on the half pallet in its slot's cell.
+  EXPECT_EQ(sim.attempts_failed(), 0);
+  EXPECT_EQ(sim.mission.done_reason(), DoneReason::kPicksReached);
+  ASSERT_EQ(sim.mission.picks().size(), 1U);
+  const PickRecord& pick = sim.mission.picks()[0];
+  EXPECT_LT((pick.object_in_base - Eigen::Vector3d(0.75, -1.1, 0.0)).head<2>().norm(), 0.03);
+  const Eigen::Isometry3d T_base_bottle = sim.world.T_world_base().inverse() * sim.world.T_world_body("bottle");
+  EXPECT_NEAR(T_base_bottle.translation().z(), pick.slot_in_base.z() + kBottleHalfHeight, 0.01);
+  EXPECT_GT(T_base_bottle.linear()(2, 2), std::cos(0.1));
+  EXPECT_LT(std::abs(T_base_bottle.translation().x() - pick.slot_in_base.x()), 0.5 * sim.mission.config().pattern.pitch_x_m);
+  EXPECT_LT(std::abs(T_base_bottle.translation().y() - pick.slot_in_base.y()), 0.5 * sim.mission.config().pattern.pitch_y_m);
+}
+
+TEST(MissionRobustness, OverCurrentDuringTheGraspProtectsTheMotorRetreatsAndRetries) {
+  SimMission sim(bottle_at("bottle", 0.75, -1.1), 3);
+  const double injected_mA = sim.mission.config().gripper.protect_threshold_mA + 100.0;
+  const auto over_current = [&] {
+    return std::any_of(sim.mission.incidents().begin(), sim.mission.incidents().end(),
+                       [](const Incident& i) { return i.reason == Reason::kOverCurrent; });
+  };
+  int injections = 0;
+  std::vector<gripper::GripperCommand> after_fault;  // gripper commands from the over-current tick on
+  std::optional<Eigen::Isometry3d> T_world_bottle_recapture;  // ground truth when the retry looks again
+  TickHooks hooks;
+  hooks.before_tick = [&](MissionInput& input) {
+    // A faulty opening motor at the read boundary: UT exceeded while the fingers pull in or hold.
+    const gripper::GraspPhase grasp = sim.mission.grasp_tick().phase;
+    if (over_current() || sim.mission.phase() != Phase::kGrasp ||
+        (grasp != gripper::GraspPhase::kPullIn && grasp != gripper::GraspPhase::kHolding)) {
+      return;
+    }
+    input.gripper.opening_current_mA = injected_mA;
+    ++injections;
+  };
+  hooks.after_tick = [&](const MissionOutput& output) {
+    if (!over_current()) return;
+    if (after_fault.size() < 2) after_fault.push_back(output.gripper);
+    if (output.phase_changed && sim.mission.phase() == Phase::kCapture && !T_world_bottle_recapture) {
+      T_world_bottle_recapture = sim.world.T_world_body("bottle");
+    }
+  };
+  const RunStatus status = sim.run(kMaxSimS, hooks);
+  ASSERT_GE(injections, 1) << "the grasp never reached pull-in";
+
+  const auto& incidents = sim.mission.incidents();
+  ASSERT_FALSE(incidents.empty());
+  const Incident& fault = incidents.front();
+  EXPECT_EQ(fault.reason, Reason::kOverCurrent) << fault.text;
+  EXPECT_FALSE(fault.skipped);
+  EXPECT_FALSE(fault.text.empty());
+  EXPECT_EQ(injections, 1) << "the executor should fail on the first reading above UT";
+  // The device is protected at once: no closing torque, belts stopped; then the fingers open.
+  ASSERT_EQ(after_fault.size(), 2U);
+  EXPECT_EQ(after_fault[0].mode, gripper::OpeningMode::kCurrent);
+  EXPECT_EQ(after_fault[0].opening_current_mA, 0.0);
+  for (double v : after_fault[0].belt_velocity_mm_s) EXPECT_EQ(v, 0.0);
+  EXPECT_EQ(after_fault[1].mode, gripper::OpeningMode::kPosition);
+  EXPECT_EQ(after_fault[1].opening_rad, 0.0);
+  EXPECT_LE(after_fault[1].opening_current_mA, sim.mission.config().gripper.opening_current_mA);
+  // The faulted attempt retreats and is not counted as a pick.
+  const std::vector<Phase> after_grasp = phases_after(sim.phases, Phase::kGrasp);
+  ASSERT_FALSE(after_grasp.empty());
+  EXPECT_EQ(after_grasp.front(), Phase::kRetreat);
+  for (const PickRecord& pick : sim.mission.picks()) {
+    EXPECT_GT(pick.holding_s, fault.time_s);
+    EXPECT_GE(pick.attempts, 2);
+  }
+  // Released and opened, the hand leaves the bottle standing for the retry (a failed attempt must
+  // not knock its object over), and the mission tries again from the fresh detection.
+  ASSERT_TRUE(T_world_bottle_recapture.has_value()) << "no capture after the fault";
+  std::cout << "bottle at the recapture " << T_world_bottle_recapture->translation().transpose() << ", axis z "
+            << T_world_bottle_recapture->linear()(2, 2) << "\n";
+  EXPECT_GT(T_world_bottle_recapture->linear()(2, 2), std::cos(0.1)) << "the bottle is no longer upright when the retry looks";
+  EXPECT_TRUE(std::find(after_grasp.begin(), after_grasp.end(), Phase::kPreGrasp) != after_grasp.end()) << "no retry";
+  // Whatever the retry does, the mission ends within the time limit.
+  EXPECT_EQ(status, RunStatus::kDone);
+  EXPECT_NE(sim.mission.done_reason(), DoneReason::kNone);
+}
+
+TEST(MissionRobustness, BottleBeyondTheArmsReachIsSkippedWithoutAnAttempt) {
+  // Shoulder at (0.37, -0.52, 0.595): the wrist point of a bottle here is 0.83 m from it, beyond
+  // max_wrist_reach_m (0.78 m), and the palm camera at the sensing pose still sees it.
+  SimMission sim(bottle_at("bottle", 0.1, -1.6), 3);
+  ASSERT_TRUE(sim.world.T_world_base().isApprox(Eigen::Isometry3d::Identity(), 1e-9));
+  const RunStatus status = sim.run(kMaxSimS);
+  ASSERT_EQ(status, RunStatus::kDone);
+
+  ASSERT_FALSE(sim.mission.last_detection().cylinders.empty()) << "the camera at the sensing pose does not see the bottle";
+  const auto& incidents = sim.mission.incidents();
+  ASSERT_EQ(incidents.size(), 1U);
+  EXPECT_EQ(incidents[0].reason, Reason::kOutOfReach);
+  EXPECT_TRUE(incidents[0].skipped);
+  EXPECT_FALSE(incidents[0].text.empty());
+  EXPECT_LT((incidents[0].object_in_base - sim.p_base_body("bottle")).head<2>().norm(), 0.03);
+  EXPECT_EQ(sim.attempts_failed(), 0);
+  EXPECT_TRUE(std::find(sim.phases.begin(), sim.phases.end(), Phase::kPreGrasp) == sim.phases.end()) << "the arm went for it";
+  EXPECT_EQ(sim.detections, 1);
+  EXPECT_EQ(sim.mission.done_reason(), DoneReason::kNothingPickable);
+  EXPECT_TRUE(sim.mission.picks().empty());
+}
+
+}  // namespace
+}  // namespace apple::mission
