@@ -19,5 +19,7 @@ void add_detect_command(CLI::App& app, int& exit_code);
 void add_detect_pallet_command(CLI::App& app, int& exit_code);
 /// `apple eval detect`; `eval` is the `apple eval` parent command that main creates.
 void add_eval_detect_command(CLI::App& eval, int& exit_code);
+/// `apple eval grasp` (cmd_eval_grasp.cpp).
+void add_eval_grasp_command(CLI::App& eval, int& exit_code);
 
 }  // namespace apple::cli

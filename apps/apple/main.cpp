@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   auto* eval = app.add_subcommand("eval", "Measure a capability against ground truth");
   eval->require_subcommand(1);
   apple::cli::add_eval_detect_command(*eval, exit_code);
+  apple::cli::add_eval_grasp_command(*eval, exit_code);
 #ifdef APPLE_HAS_BENCH
   apple::cli::add_bench_command(app, exit_code);
 #endif

@@ -1,0 +1,92 @@
+// apple eval grasp: success rate and time to a stable grasp over randomized single-bottle trials
+// (mission::run_grasp_trial), with or without the belt pull-in.
+
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "apple/core/config.hpp"
+#include "apple/mission/grasp_trial.hpp"
+#include "commands.hpp"
+#include "exit_codes.hpp"
+
+namespace apple::cli {
+namespace {
+
+constexpr double kToppledRad = 0.5;  // a bottle tilted more than this has fallen over
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5)];
+}
+
+}  // namespace
+
+void add_eval_grasp_command(CLI::App& eval, int& exit_code) {
+  auto* cmd = eval.add_subcommand("grasp", "Grasp success over randomized single-bottle trials in simulation");
+  auto* trials = cmd->add_option("--trials", "Number of trials")->default_val(200)->check(CLI::Range(1, 100000));
+  auto* seed = cmd->add_option("--seed", "Seed of the first trial (trial i uses seed + i)")->default_val(1);
+  auto* no_pull_in = cmd->add_flag("--no-pull-in")->description("Ablation: the belts stay still during the grasp");
+  auto* root = cmd->add_option("--root", "Folder that holds models/")->default_val(std::string(APPLE_SOURCE_ROOT))->check(CLI::ExistingDirectory);
+  auto* config_path = cmd->add_option("--config", "MissionConfig YAML (docs/mission.md)")->check(CLI::ExistingFile);
+  auto* json = cmd->add_flag("--json")->description("Print one JSON object instead of text");
+  cmd->callback([&exit_code, trials, seed, no_pull_in, root, config_path, json] {
+    const mission::MissionConfig mission =
+        config_path->count() > 0 ? mission::mission_config_from(ConfigNode::load_file(config_path->as<std::string>())) : mission::MissionConfig{};
+    const mission::GraspTrialConfig config{.pull_in = no_pull_in->count() == 0};
+    const int n = trials->as<int>();
+    const auto first_seed = seed->as<std::uint64_t>();
+    int successes = 0, enveloping = 0, toppled = 0;  // toppled: failed trials whose bottle fell over
+    std::vector<double> time_to_stable;
+    std::map<std::string, int> failures;
+    const auto start = std::chrono::steady_clock::now();
+    for (int i = 0; i < n; ++i) {
+      const mission::GraspTrialResult r = mission::run_grasp_trial(root->as<std::string>(), first_seed + static_cast<std::uint64_t>(i), config, mission);
+      if (r.success) {
+        ++successes;
+        time_to_stable.push_back(r.time_to_stable_s);
+        if (r.enveloping) ++enveloping;
+      } else {
+        ++failures[r.failure];
+        if (r.tilt_after_grasp_rad > kToppledRad) ++toppled;
+        if (json->count() == 0) {
+          fmt::print(stderr, "  trial {}: {} (radius {:.3f} m, offset ({:.3f}, {:.3f}, {:.3f}) m, yaw {:+.2f} rad, bottle tilt {:.2f} rad)\n",
+                     first_seed + static_cast<std::uint64_t>(i), r.failure, r.radius_m, r.offset_m.x(), r.offset_m.y(), r.offset_m.z(),
+                     r.yaw_offset_rad, r.tilt_after_grasp_rad);
+        }
+      }
+      if (json->count() == 0 && (i + 1) % 20 == 0) fmt::print(stderr, "  {} / {} trials, {} grasped\n", i + 1, n, successes);
+    }
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double rate = static_cast<double>(successes) / n;
+    const bool goal = !config.pull_in || rate >= 0.95;
+    if (json->count() > 0) {
+      nlohmann::json out{{"trials", n}, {"seed", first_seed}, {"pull_in", config.pull_in}, {"successes", successes}, {"success_rate", rate},
+                         {"enveloping", enveloping},
+                         {"time_to_stable_s", {{"median", percentile(time_to_stable, 0.5)}, {"p90", percentile(time_to_stable, 0.9)},
+                                               {"max", percentile(time_to_stable, 1.0)}}},
+                         {"failures", failures}, {"failed_with_bottle_toppled", toppled},
+                         {"ranges", {{"radius_m", {config.radius_min_m, config.radius_max_m}}, {"position_spread_m", config.position_spread_m},
+                                     {"offset_m", config.offset_m}, {"offset_rad", config.offset_rad}}},
+                         {"goal_met", goal}, {"seconds", seconds}};
+      fmt::print("{}\n", out.dump(2));
+    } else {
+      fmt::print("{} trials (seed {}), pull-in {}: {} grasped ({:.1f} %), {} enveloping\n", n, first_seed, config.pull_in ? "on" : "off",
+                 successes, 100.0 * rate, enveloping);
+      fmt::print("  time to a stable grasp: median {:.2f} s, p90 {:.2f} s\n", percentile(time_to_stable, 0.5), percentile(time_to_stable, 0.9));
+      for (const auto& [reason, count] : failures) fmt::print("  failed: {} x {}\n", count, reason);
+      fmt::print("  {} of the failed trials left the bottle fallen over\n", toppled);
+      fmt::print("  {:.0f} s wall\n", seconds);
+    }
+    exit_code = goal ? kExitOk : kExitNotFound;
+  });
+}
+
+}  // namespace apple::cli
