@@ -2,12 +2,24 @@
 
 #include <stdexcept>
 #include <type_traits>
+#include <utility>
 
 #include "apple/control/task_library.hpp"
 #include "apple/core/distance.hpp"
 
 namespace apple::control {
 namespace {
+
+/// A robot capsule in the root frame and the link that carries it.
+std::pair<Capsule, int> place_capsule(const TaskContext& context, const RobotCapsule& capsule) {
+  if (const auto* model = std::get_if<ModelCapsule>(&capsule)) {
+    return {robot::capsule_in_root(context.model, context.data, model->index),
+            context.model.capsules()[static_cast<std::size_t>(model->index)].link};
+  }
+  const auto& on_link = std::get<robot::LinkCapsule>(capsule);
+  const Eigen::Isometry3d& T = context.data.T_root_link[static_cast<std::size_t>(on_link.link)];
+  return {Capsule{.a = T * on_link.a_link, .b = T * on_link.b_link, .radius = on_link.radius}, on_link.link};
+}
 
 /// The robot primitive in the root frame, as a core geometry type, and the link that carries it.
 struct PlacedPrimitive {
@@ -26,8 +38,8 @@ PlacedPrimitive place(const TaskContext& context, const RobotPrimitive& primitiv
                          .radius = p.radius},
                   p.link};
         } else {
-          return {robot::capsule_in_root(context.model, context.data, p.index),
-                  context.model.capsules()[static_cast<std::size_t>(p.index)].link};
+          const auto [capsule, link] = place_capsule(context, p);
+          return {capsule, link};
         }
       },
       primitive);
@@ -74,7 +86,8 @@ std::string ObstacleDistance::name() const {
         using T = std::decay_t<decltype(p)>;
         if constexpr (std::is_same_v<T, LinkPoint>) return "point on link " + std::to_string(p.link);
         else if constexpr (std::is_same_v<T, LinkSphere>) return "sphere on link " + std::to_string(p.link);
-        else return "capsule " + std::to_string(p.index);
+        else if constexpr (std::is_same_v<T, ModelCapsule>) return "capsule " + std::to_string(p.index);
+        else return "capsule on link " + std::to_string(p.link);
       },
       robot_);
   return "obstacle distance (" + robot + " to " + kObstacleKinds[obstacle_.index()] + ")";
@@ -100,14 +113,12 @@ void ObstacleDistance::evaluate(const TaskContext& context, TaskRows& out) const
 }
 
 void CapsuleSeparation::evaluate(const TaskContext& context, TaskRows& out) const {
-  const Capsule a = robot::capsule_in_root(context.model, context.data, a_.index);
-  const Capsule b = robot::capsule_in_root(context.model, context.data, b_.index);
+  const auto [a, link_a] = place_capsule(context, a_);
+  const auto [b, link_b] = place_capsule(context, b_);
   const Distance d = distance(a, b);
   robot::Jacobian J_a, J_b;
-  robot::point_jacobian_in_root(context.model, context.data,
-                                context.model.capsules()[static_cast<std::size_t>(a_.index)].link, d.point_a, J_a);
-  robot::point_jacobian_in_root(context.model, context.data,
-                                context.model.capsules()[static_cast<std::size_t>(b_.index)].link, d.point_b, J_b);
+  robot::point_jacobian_in_root(context.model, context.data, link_a, d.point_a, J_a);
+  robot::point_jacobian_in_root(context.model, context.data, link_b, d.point_b, J_b);
   out.e[0] = d.value;
   out.e_lower[0] = min_distance_;
   out.e_upper[0] = kInf;

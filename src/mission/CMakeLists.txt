@@ -8,3 +8,4 @@ apple_add_test(mission_sim_pick_test SOURCES test/sim_pick_test.cpp DEPS apple::
 apple_add_test(mission_target_test SOURCES test/target_test.cpp DEPS apple::mission)
 apple_add_test(mission_robustness_test SOURCES test/robustness_test.cpp DEPS apple::mission_sim)
 apple_add_test(mission_grasp_trial_test SOURCES test/grasp_trial_test.cpp DEPS apple::mission_sim)
+apple_add_test(mission_default_scenario_test SOURCES test/default_scenario_test.cpp DEPS apple::mission_sim)

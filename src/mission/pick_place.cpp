@@ -19,6 +19,9 @@ using control::ModelCapsule;
 
 /// Link capsules that can reach goods and the truck: links 3 to 7 and the gripper body.
 constexpr std::array<int, 6> kGuardedCapsules = {3, 4, 5, 6, 7, 8};
+/// Link capsules a held object can meet: the base to the forearm (links 0 to 5); the wrist and
+/// gripper body hold it.
+constexpr std::array<int, 6> kArmCapsulesNearHeldObject = {0, 1, 2, 3, 4, 5};
 
 // The pads give under the holding current: the held bottle sits 0.005 m deeper into them than
 // rigid geometry says (measured in simulation at 1200 mA, mission_sim_pick_test).
@@ -122,6 +125,7 @@ PickPlaceMission::PickPlaceMission(const robot::Model& model, const MissionConfi
   }
   robot::forward_kinematics(model, m.q_sensing, kinematics_);
   slots_ = layer_slots(config_.pattern, kinematics_.T_root_link[static_cast<std::size_t>(model.link_index("iiwa_link_0"))].translation());
+  slot_filled_.assign(slots_.size(), false);
   out_.arm.qd = robot::JointVector::Zero(model.dof());
 }
 
@@ -153,7 +157,8 @@ void PickPlaceMission::add_safety(bool with_storage_goods, bool with_open_finger
         controller_.add(std::make_unique<control::ObstacleDistance>(ModelCapsule{capsule}, lying, s.goods_margin_m), 0, obstacle);
       }
     }
-    for (std::size_t i = 0; i < std::min(next_slot_, slots_.size()); ++i) {
+    for (std::size_t i = 0; i < slots_.size(); ++i) {
+      if (!slot_filled_[i]) continue;
       const Capsule placed = upright_capsule(slots_[i], s.placed_height_m, s.placed_radius_m);
       controller_.add(std::make_unique<control::ObstacleDistance>(ModelCapsule{capsule}, placed, s.goods_margin_m), 0, obstacle);
     }
@@ -168,6 +173,39 @@ void PickPlaceMission::add_safety(bool with_storage_goods, bool with_open_finger
   }
 }
 
+void PickPlaceMission::add_open_fingers_near_placed(const Eigen::Vector3d& p_palm) {
+  const SafetyConfig& s = config_.safety;
+  for (std::size_t i = 0; i < slots_.size(); ++i) {
+    if (!slot_filled_[i] || (slots_[i] - p_palm).head<2>().norm() > kFingerReach + 0.2) continue;
+    const Capsule placed = upright_capsule(slots_[i], s.placed_height_m, s.placed_radius_m);
+    for (const control::LinkSphere& sphere : open_finger_spheres(config_.finger, palm_link_)) {
+      controller_.add(std::make_unique<control::ObstacleDistance>(sphere, placed, s.finger_margin_m), 0, {.gain = s.obstacle_gain});
+    }
+  }
+}
+
+void PickPlaceMission::add_held_object() {
+  // The held bottle as a capsule on the palm, from its estimated base along its axis: it must stay
+  // off the arm's own links up to the forearm (the shoulder is what it met when swung over the
+  // truck palm down), the placed bottles and the mast.
+  const SafetyConfig& s = config_.safety;
+  const control::TaskDynamics obstacle{.gain = s.obstacle_gain};
+  const robot::LinkCapsule held{.link = palm_link_,
+                                .a_link = object_base_in_palm_,
+                                .b_link = object_base_in_palm_ + target_object_.height * object_axis_in_palm_,
+                                .radius = target_object_.radius + 0.005};
+  for (int capsule : kArmCapsulesNearHeldObject) {
+    controller_.add(std::make_unique<control::CapsuleSeparation>(held, ModelCapsule{capsule}, s.goods_margin_m), 0, obstacle);
+  }
+  const Plane truck = Plane::through(Eigen::Vector3d(s.truck_front_x_m, 0.0, 0.0), -Eigen::Vector3d::UnitX());
+  controller_.add(std::make_unique<control::ObstacleDistance>(held, truck, s.truck_margin_m), 0, obstacle);
+  for (std::size_t i = 0; i < slots_.size(); ++i) {
+    if (!slot_filled_[i]) continue;
+    const Capsule placed = upright_capsule(slots_[i], s.placed_height_m, s.placed_radius_m);
+    controller_.add(std::make_unique<control::ObstacleDistance>(held, placed, s.goods_margin_m), 0, obstacle);
+  }
+}
+
 void PickPlaceMission::add_posture() {
   controller_.add(std::make_unique<control::Posture>(config_.motion.q_work), 3, {.gain = config_.motion.posture_gain});
 }
@@ -178,11 +216,14 @@ void PickPlaceMission::build_stack(Phase phase, const MissionInput& input) {
   // The storage goods matter wherever the arm may be near the storage pallet; the open fingers
   // from the first waypoint until they close (and on the way out of a failed attempt).
   const bool open_hand_near_goods = phase == Phase::kPreGrasp || phase == Phase::kApproach ||
-                                    (phase == Phase::kRetreat && !holding_object_ && next_slot_ == placed_before_attempt_);
+                                    (phase == Phase::kRetreat && !holding_object_ && picks_.size() == placed_before_attempt_);
   add_safety(phase == Phase::kPreGrasp || phase == Phase::kApproach || phase == Phase::kGrasp ||
                  phase == Phase::kLift || phase == Phase::kSensing || phase == Phase::kRetreat,
              open_hand_near_goods);
   const Eigen::Isometry3d T = T_base_palm(input.arm.q);
+  // Leaving the half pallet with the hand open (after a release): its fingers off the placed
+  // bottles near the palm, which the sensing move would otherwise sweep over.
+  if ((phase == Phase::kRetreat || phase == Phase::kSensing) && !holding_object_) add_open_fingers_near_placed(T.translation());
   const LinkPoint palm_origin{palm_link_, Eigen::Vector3d::Zero()};
   const control::TaskDynamics move{.gain = m.move_gain, .max_rate = m.move_max_rate};
   const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
@@ -216,7 +257,7 @@ void PickPlaceMission::build_stack(Phase phase, const MissionInput& input) {
       controller_.add(std::make_unique<control::ObstacleDistance>(ModelCapsule{kGuardedCapsules.back()}, target,
                                                                   config_.target.pre_grasp_clearance_m),
                       0, {.gain = config_.safety.obstacle_gain});
-      const Capsule target_capsule = upright_capsule(interval_.object.base, interval_.object.height, interval_.object.radius);
+      const Capsule target_capsule = upright_capsule(target_object_.base, target_object_.height, target_object_.radius);
       for (const control::LinkSphere& sphere : open_finger_spheres(config_.finger, palm_link_)) {
         controller_.add(std::make_unique<control::ObstacleDistance>(sphere, target_capsule, config_.target.pre_grasp_clearance_m), 0,
                         {.gain = config_.safety.obstacle_gain});
@@ -228,16 +269,19 @@ void PickPlaceMission::build_stack(Phase phase, const MissionInput& input) {
       (void)grasp::add_tasks(controller_, interval_, palm_, 1, {.gain = m.interval_gain, .max_rate = m.interval_max_rate}, config_.aim);
       break;
     case Phase::kLift:
+      add_held_object();
       add_move(palm_origin, T.translation() + m.lift_height_m * up);
       controller_.add(std::make_unique<control::AxisInCone>(LinkAxis{palm_link_, object_axis_in_palm_}, up, 0.04), 1, move);
       break;
     case Phase::kTransfer:
-      add_move(LinkPoint{palm_link_, object_base_in_palm_}, slots_[next_slot_] + m.transfer_clearance_m * up);
+      add_held_object();
+      add_move(LinkPoint{palm_link_, object_base_in_palm_}, slots_[slot_] + m.transfer_clearance_m * up);
       controller_.add(std::make_unique<control::AxisInCone>(LinkAxis{palm_link_, object_axis_in_palm_}, up, 0.04), 1, move);
       break;
     case Phase::kPlace:
     case Phase::kRelease: {
-      grasp::PlacementInterval placement{.slot = slots_[next_slot_],
+      add_held_object();
+      grasp::PlacementInterval placement{.slot = slots_[slot_],
                                          .object_base_in_palm = object_base_in_palm_,
                                          .object_axis_in_palm = object_axis_in_palm_};
       (void)grasp::add_tasks(controller_, placement, palm_, 1, {.gain = m.place_gain, .max_rate = m.place_max_rate}, config_.place_aim);
@@ -280,7 +324,7 @@ void PickPlaceMission::fail_attempt(Reason reason, std::string text, const Missi
   holding_object_ = false;
   executor_.open();  // from failed (UT: zero current already) or holding: release and open
   // The object may still stand where it was: an obstacle on the way out (retreat, sensing).
-  storage_goods_.push_back(upright_capsule(interval_.object.base, interval_.object.height, interval_.object.radius + 0.005));
+  storage_goods_.push_back(upright_capsule(target_object_.base, target_object_.height, target_object_.radius + 0.005));
   const Eigen::Isometry3d T = T_base_palm(input.arm.q);
   retreat_target_ = T.translation() - config_.motion.retreat_back_m * T.linear().col(0) +
                     config_.motion.retreat_up_m * Eigen::Vector3d::UnitZ();
@@ -328,33 +372,86 @@ void PickPlaceMission::detect_and_choose(const MissionInput& input) {
     skipped_objects_.push_back(p);
     incidents_.push_back({.reason = c.reason, .text = c.text, .time_s = input.now_s, .object_in_base = p, .skipped = true});
   }
-  if (candidates.empty() || candidates.front().reason != Reason::kNone) {
+  // The first pickable candidate whose whole cycle (pre-grasp to place) works out on the kinematics,
+  // palm upright or, when that runs the wrist into its limits, upside down (the hand is symmetric
+  // under a half turn about its approach axis).
+  const Candidate* chosen = nullptr;
+  bool upside_down = false;
+  int no_approach = 0;
+  std::vector<std::string> rehearsal(candidates.size());  // per candidate, where its rehearsed cycle stopped
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    const Candidate& c = candidates[k];
+    if (c.reason != Reason::kNone) break;
+    for (const bool flip : {false, true}) {
+      prepare_target(c, flip);
+      const Phase failed = rehearse_cycle(input);
+      if (failed == Phase::kDone) {
+        chosen = &c;
+        upside_down = flip;
+        break;
+      }
+      rehearsal[k] += fmt::format("{}palm {} in {}", rehearsal[k].empty() ? "" : ", ", flip ? "upside down" : "upright", to_string(failed));
+    }
+    if (chosen != nullptr) break;
+    ++no_approach;
+  }
+  if (chosen == nullptr) {
+    // Say why each remaining object is left, once, so the summary explains the end.
+    for (std::size_t k = 0; k < candidates.size(); ++k) {
+      const Candidate& c = candidates[k];
+      const Eigen::Vector3d& p = detection_.cylinders[static_cast<std::size_t>(c.index)].center;
+      const Reason reason = c.reason == Reason::kNone ? Reason::kNoApproach : c.reason;
+      if (reason != Reason::kBlocked && reason != Reason::kFacingAway && reason != Reason::kNoApproach) continue;
+      incidents_.push_back({.reason = reason,
+                            .text = reason == Reason::kNoApproach ? "the rehearsed cycle stopped: " + rehearsal[k] : c.text,
+                            .time_s = input.now_s,
+                            .object_in_base = p,
+                            .skipped = true});
+    }
     done_reason_ = DoneReason::kNothingPickable;
-    enter(Phase::kDone, input, fmt::format("{} objects detected, none pickable", detection_.cylinders.size()));
+    enter(Phase::kDone, input,
+          fmt::format("{} objects detected, none pickable ({} whose rehearsed cycle failed)", detection_.cylinders.size(), no_approach));
     return;
   }
-  const Candidate& chosen = candidates.front();
-  const perception::DetectedCylinder& cylinder = detection_.cylinders[static_cast<std::size_t>(chosen.index)];
+  const perception::DetectedCylinder& cylinder = detection_.cylinders[static_cast<std::size_t>(chosen->index)];
   if (!failed_object_ || (*failed_object_ - cylinder.center).head<2>().norm() > config_.target.same_object_m) attempts_ = 0;
-  target_center_ = cylinder.center;
-  approach_ = chosen.approach;
+  placed_before_attempt_ = picks_.size();
+  enter(Phase::kPreGrasp, input,
+        fmt::format("{} objects detected; target at {} r {:.3f} m, approach from {:.0f} deg (sector +-{:.0f} deg), "
+                    "palm {}, wrist reach {:.2f} m, attempt {}",
+                    detection_.cylinders.size(), point_text(cylinder.center), cylinder.radius,
+                    std::atan2(approach_.y(), approach_.x()) * 180.0 / M_PI, chosen->sector.half_angle * 180.0 / M_PI,
+                    upside_down ? "upside down" : "upright", chosen->wrist_reach_m, attempts_ + 1));
+}
 
-  const Cylinder object{.base = cylinder.center - 0.5 * cylinder.height * cylinder.axis,
-                        .axis = cylinder.axis,
-                        .radius = cylinder.radius,
-                        .height = cylinder.height};
+void PickPlaceMission::prepare_target(const Candidate& candidate, bool upside_down) {
+  const perception::DetectedCylinder& cylinder = detection_.cylinders[static_cast<std::size_t>(candidate.index)];
+  target_center_ = cylinder.center;
+  approach_ = candidate.approach;
+  target_object_ = {.base = cylinder.center - 0.5 * cylinder.height * cylinder.axis,
+                    .axis = cylinder.axis,
+                    .radius = cylinder.radius,
+                    .height = cylinder.height};
+  // Upside down: the same cylinder described from its top, so the interval's vertical cone turns
+  // the palm over.
+  Cylinder object = target_object_;
+  if (upside_down) {
+    object.base = target_object_.base + target_object_.height * target_object_.axis;
+    object.axis = -target_object_.axis;
+  }
   grasp::CylinderIntervalConfig interval = config_.interval;
-  interval.sector = chosen.sector;
+  interval.sector = candidate.sector;
   // λ₂ of the whole bottle surface (r²/2) from the circle fit, not of the points seen: a one-sided
   // view shrinks the spread, and with it the shell, until the open fingers cannot reach it.
   interval_ = grasp::make_cylinder_interval(object, 0.5 * cylinder.radius * cylinder.radius, interval);
 
   storage_goods_.clear();
   neighbour_capsules_.clear();
-  placed_before_attempt_ = next_slot_;
   for (std::size_t i = 0; i < detection_.cylinders.size(); ++i) {
     const perception::DetectedCylinder& other = detection_.cylinders[i];
-    if (static_cast<int>(i) == chosen.index || (other.center - cylinder.center).head<2>().norm() > 2.0 * config_.target.neighbour_radius_m) continue;
+    if (static_cast<int>(i) == candidate.index || (other.center - cylinder.center).head<2>().norm() > 2.0 * config_.target.neighbour_radius_m) {
+      continue;
+    }
     const Eigen::Vector3d other_base = other.center - 0.5 * other.height * other.axis;
     storage_goods_.push_back(upright_capsule(other_base, other.height, other.radius + 0.005));
     if ((other.center - cylinder.center).head<2>().norm() < kFingerReach) {
@@ -364,12 +461,59 @@ void PickPlaceMission::detect_and_choose(const MissionInput& input) {
   const double mid = 0.5 * (interval_.axial_low + interval_.axial_high);
   pre_grasp_ = interval_.object.base + mid * interval_.object.axis +
                (interval_.outer_radius + config_.target.pre_grasp_distance_m) * approach_;
-  enter(Phase::kPreGrasp, input,
-        fmt::format("{} objects detected; target at {} r {:.3f} m, approach from {:.0f} deg (sector +-{:.0f} deg), "
-                    "wrist reach {:.2f} m, attempt {}",
-                    detection_.cylinders.size(), point_text(cylinder.center), cylinder.radius,
-                    std::atan2(approach_.y(), approach_.x()) * 180.0 / M_PI, chosen.sector.half_angle * 180.0 / M_PI,
-                    chosen.wrist_reach_m, attempts_ + 1));
+}
+
+Phase PickPlaceMission::rehearse_cycle(const MissionInput& input) {
+  const MotionConfig& m = config_.motion;
+  MissionInput rehearsal = input;
+  robot::JointVector& q = rehearsal.arm.q;
+  // Runs `phase`'s stack from q until `done(q)`, at most `timeout_s`.
+  const auto run = [&](Phase phase, double timeout_s, const auto& done) {
+    build_stack(phase, rehearsal);
+    for (double t = 0.0; t < timeout_s; t += m.control_period_s) {
+      const control::ArmTickResult& r = controller_.tick(q);
+      if (r.status == control::TickStatus::kBadTask) return false;
+      q += m.control_period_s * r.qdot.cwiseMax(-qd_max_).cwiseMin(qd_max_);
+      controller_result_ = r;
+      if (done()) return true;
+    }
+    return false;
+  };
+  const auto at_move_target = [&] { return move_error(q) < m.move_tolerance_m; };
+  const bool at_pre_grasp = run(Phase::kPreGrasp, m.move_timeout_s, [&] {
+    return move_error(q) < config_.target.waypoint_tolerance_m && controller_result_.level_violation.size() > 1 &&
+           controller_result_.level_violation[1] < 1e-3;
+  });
+  if (!at_pre_grasp) return Phase::kPreGrasp;
+  if (!run(Phase::kApproach, m.approach_timeout_s, [&] { return grasp::check(interval_, palm_, T_base_palm(q)).inside; })) {
+    return Phase::kApproach;
+  }
+  // Held where it stands now relative to the palm (the pull-in draws it in by a centimetre or two).
+  const Eigen::Isometry3d T_palm_base = T_base_palm(q).inverse();
+  object_base_in_palm_ = T_palm_base * target_object_.base;
+  object_base_in_palm_.y() = 0.0;
+  object_axis_in_palm_ = T_palm_base.linear() * target_object_.axis;
+  if (!run(Phase::kLift, m.move_timeout_s, at_move_target)) return Phase::kLift;
+  // The free slots in the pattern's order (farthest from the arm first): the first one the held
+  // object reaches.
+  const robot::JointVector q_lifted = q;
+  Phase first_failure = Phase::kDone;
+  for (std::size_t slot = 0; slot < slots_.size(); ++slot) {
+    if (slot_filled_[slot]) continue;
+    slot_ = slot;
+    q = q_lifted;
+    const grasp::PlacementInterval placement{
+        .slot = slots_[slot], .object_base_in_palm = object_base_in_palm_, .object_axis_in_palm = object_axis_in_palm_};
+    Phase failed = Phase::kDone;
+    if (!run(Phase::kTransfer, m.move_timeout_s, at_move_target)) {
+      failed = Phase::kTransfer;
+    } else if (!run(Phase::kPlace, m.move_timeout_s, [&] { return grasp::check(placement, palm_, T_base_palm(q)).inside; })) {
+      failed = Phase::kPlace;
+    }
+    if (failed == Phase::kDone) return Phase::kDone;
+    if (first_failure == Phase::kDone) first_failure = failed;
+  }
+  return first_failure;
 }
 
 void PickPlaceMission::run_controller(const robot::JointVector& q) {
@@ -462,11 +606,11 @@ const MissionOutput& PickPlaceMission::tick(const MissionInput& input) {
         holding_s_ = input.now_s;
         holding_object_ = true;
         const Eigen::Isometry3d T_palm_base = T_base_palm(q).inverse();
-        Eigen::Vector3d base = T_palm_base * interval_.object.base;
+        Eigen::Vector3d base = T_palm_base * target_object_.base;
         base.x() = gripper::held_axis_x(config_.finger, interval_.object.radius, input.gripper.opening_rad, kPadCompression);
         base.y() = 0.0;
         object_base_in_palm_ = base;
-        object_axis_in_palm_ = T_palm_base.linear() * interval_.object.axis;
+        object_axis_in_palm_ = T_palm_base.linear() * target_object_.axis;
         enter(Phase::kLift, input,
               fmt::format("holding after {:.2f} s ({}, belts {:.0f} mm); lift", input.now_s - grasp_start_s_,
                           grasp_tick_.enveloping ? "enveloping" : "pinch", grasp_tick_.belt_travel_mm));
@@ -485,7 +629,7 @@ const MissionOutput& PickPlaceMission::tick(const MissionInput& input) {
       const Eigen::Isometry3d T = T_base_palm(q);
       bool reached = false;
       if (phase_ == Phase::kPlace) {
-        const grasp::PlacementInterval placement{.slot = slots_[next_slot_],
+        const grasp::PlacementInterval placement{.slot = slots_[slot_],
                                                  .object_base_in_palm = object_base_in_palm_,
                                                  .object_axis_in_palm = object_axis_in_palm_};
         reached = grasp::check(placement, palm_, T).inside;
@@ -494,7 +638,7 @@ const MissionOutput& PickPlaceMission::tick(const MissionInput& input) {
       }
       if (reached) {
         if (phase_ == Phase::kLift) {
-          enter(Phase::kTransfer, input, fmt::format("lifted; transfer to slot {} at {}", next_slot_, point_text(slots_[next_slot_])));
+          enter(Phase::kTransfer, input, fmt::format("lifted; transfer to slot {} at {}", slot_, point_text(slots_[slot_])));
         } else if (phase_ == Phase::kTransfer) {
           enter(Phase::kPlace, input, "over the slot; place");
         } else {
@@ -516,15 +660,15 @@ const MissionOutput& PickPlaceMission::tick(const MissionInput& input) {
                           .grasp_duration_s = holding_s_ - grasp_start_s_,
                           .attempts = attempts_ + 1,
                           .object_in_base = target_center_,
-                          .slot_in_base = slots_[next_slot_],
+                          .slot_in_base = slots_[slot_],
                           .enveloping = grasp_tick_.enveloping});
-        ++next_slot_;
+        slot_filled_[slot_] = true;
         consecutive_failures_ = 0;
         attempts_ = 0;
         failed_object_.reset();
         const Eigen::Isometry3d T = T_base_palm(q);
         retreat_target_ = T.translation() - m.retreat_back_m * T.linear().col(0) + m.retreat_up_m * Eigen::Vector3d::UnitZ();
-        enter(Phase::kRetreat, input, fmt::format("released on slot {}; retreat", next_slot_ - 1));
+        enter(Phase::kRetreat, input, fmt::format("released on slot {}; retreat", slot_));
       } else if (gripper_failed) {
         fail_attempt(reason_of(grasp_tick_.failure), "release failed", input);
       }
@@ -544,7 +688,7 @@ const MissionOutput& PickPlaceMission::tick(const MissionInput& input) {
         if (static_cast<int>(picks_.size()) >= config_.picks) {
           done_reason_ = DoneReason::kPicksReached;
           enter(Phase::kDone, input, fmt::format("{} picks placed", picks_.size()));
-        } else if (next_slot_ >= slots_.size()) {
+        } else if (std::all_of(slot_filled_.begin(), slot_filled_.end(), [](bool filled) { return filled; })) {
           done_reason_ = DoneReason::kPatternFull;
           enter(Phase::kDone, input, "every slot of the layer is used");
         } else if (consecutive_failures_ >= config_.max_consecutive_failures) {

@@ -35,6 +35,7 @@ const char* to_string(Reason reason) {
     case Reason::kOutOfReach: return "out_of_reach";
     case Reason::kBlocked: return "blocked";
     case Reason::kFacingAway: return "facing_away";
+    case Reason::kNoApproach: return "no_approach";
     case Reason::kLying: return "lying";
     case Reason::kApproachTimeout: return "approach_timeout";
     case Reason::kNothingInside: return "nothing_inside";

@@ -212,12 +212,13 @@ class AxisCoplanarWithLine final : public Task {
   Line line_;
 };
 
-/// A primitive on the robot: a point, a sphere, or one of the model's collision capsules (index
-/// into robot::Model::capsules()).
+/// A primitive on the robot: a point, a sphere, one of the model's collision capsules (index into
+/// robot::Model::capsules()), or a capsule fixed on a link that the model does not carry (a held
+/// object).
 struct ModelCapsule {
   int index = -1;
 };
-using RobotPrimitive = std::variant<LinkPoint, LinkSphere, ModelCapsule>;
+using RobotPrimitive = std::variant<LinkPoint, LinkSphere, ModelCapsule, robot::LinkCapsule>;
 /// A fixed obstacle, in the root frame.
 using Obstacle = std::variant<Plane, Sphere, Capsule, Box>;
 
@@ -240,17 +241,22 @@ class ObstacleDistance final : public Task {
   double min_distance_;
 };
 
-/// Keeps two of the model's collision capsules at least `min_distance` apart (self-collision):
-/// e = signed distance (1 row, m) >= min_distance, J = nᵀ (J_v,a(p_a) - J_v,b(p_b)).
+/// A capsule moving with the robot: one of the model's, or one fixed on a link that the model does
+/// not carry (a held object).
+using RobotCapsule = std::variant<ModelCapsule, robot::LinkCapsule>;
+
+/// Keeps two capsules on the robot at least `min_distance` apart (self-collision, or a held object
+/// against the arm's links): e = signed distance (1 row, m) >= min_distance,
+/// J = nᵀ (J_v,a(p_a) - J_v,b(p_b)).
 class CapsuleSeparation final : public Task {
  public:
-  CapsuleSeparation(ModelCapsule a, ModelCapsule b, double min_distance) : a_(a), b_(b), min_distance_(min_distance) {}
+  CapsuleSeparation(RobotCapsule a, RobotCapsule b, double min_distance) : a_(a), b_(b), min_distance_(min_distance) {}
   [[nodiscard]] int rows() const override { return 1; }
   void evaluate(const TaskContext& context, TaskRows& out) const override;
   [[nodiscard]] std::string name() const override { return "capsule separation"; }
 
  private:
-  ModelCapsule a_, b_;
+  RobotCapsule a_, b_;
   double min_distance_;
 };
 

@@ -36,7 +36,9 @@ struct TargetConfig {
 /// filled farthest from the arm first so the gripper never reaches over a placed bottle.
 struct LayerPattern {
   Eigen::Vector3d top_center_in_base{0.75, 0.0, 0.1425};  // m: half pallet deck top (sim: forks 0.0125 + 0.13)
-  Eigen::Vector2d grid_center_offset{0.0, 0.0};             // m, grid centre from the deck centre
+  // m, grid centre from the deck centre: towards the mast and away from the arm, so the slots
+  // nearest the arm are still reached with the palm upside down (docs/mission.md, "Rehearsal").
+  Eigen::Vector2d grid_center_offset{0.08, 0.1};
   int rows = 2;                                             // along the truck y axis
   int columns = 3;                                          // along the truck x axis
   double pitch_x_m = 0.22;

@@ -13,7 +13,8 @@
 // limits, the deck plane, the truck's mast plane, known goods as capsules against the arm's link
 // capsules and gripper body, and, while the hand is open near the storage goods, spheres along the
 // open fingers against boxes round the neighbours), the phase's goal on level 1 (grasp interval, lift point, placement
-// interval, ...) and a posture on level 2. Frames: everything in the truck base frame (z up), the
+// interval, ...) and a posture on level 2; while holding, the held object as a capsule on the palm
+// on level 0 too (against the arm's links, the placed goods and the mast). Frames: everything in the truck base frame (z up), the
 // robot::Model's root.
 
 #include <Eigen/Core>
@@ -134,7 +135,16 @@ class PickPlaceMission {
   void enter(Phase phase, const MissionInput& input, std::string event);
   void fail_attempt(Reason reason, std::string text, const MissionInput& input);
   void detect_and_choose(const MissionInput& input);
+  /// Sets the target (interval, obstacles, pre-grasp point) for `candidate`; `upside_down` grasps
+  /// with the palm's vertical axis against the object's.
+  void prepare_target(const Candidate& candidate, bool upside_down);
+  /// Runs pre-grasp, approach, lift, transfer and place on the kinematics alone from `input.arm.q`
+  /// (no physics; the same stacks, completion tests and timeouts as tick; the object held where
+  /// the palm met it): the first phase that did not complete, or kDone.
+  [[nodiscard]] Phase rehearse_cycle(const MissionInput& input);
   void add_safety(bool with_storage_goods, bool with_open_fingers);
+  void add_held_object();
+  void add_open_fingers_near_placed(const Eigen::Vector3d& p_palm);
   void add_posture();
   void build_stack(Phase phase, const MissionInput& input);
   void run_controller(const robot::JointVector& q);
@@ -171,12 +181,13 @@ class PickPlaceMission {
   double holding_s_ = 0.0;
   int attempts_ = 0;                 // on the current object
   int consecutive_failures_ = 0;
-  std::size_t placed_before_attempt_ = 0;  // next_slot_ when the attempt began
+  std::size_t placed_before_attempt_ = 0;  // picks_.size() when the attempt began
   Eigen::Vector3d target_center_ = Eigen::Vector3d::Zero();
   std::vector<Capsule> storage_goods_;   // detected neighbours of the target, base frame
   std::vector<Sphere> lying_goods_;      // rejected (not upright) clusters
   std::vector<Capsule> neighbour_capsules_;  // the neighbours within reach of the open fingers
-  grasp::CylinderInterval interval_;
+  Cylinder target_object_;              // the target as detected (base at the bottom, axis up)
+  grasp::CylinderInterval interval_;     // round target_object_, described from its top when upside down
   Eigen::Vector3d approach_ = Eigen::Vector3d::UnitX();   // horizontal, axis towards the palm
   Eigen::Vector3d object_base_in_palm_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d object_axis_in_palm_ = Eigen::Vector3d::UnitZ();
@@ -190,7 +201,8 @@ class PickPlaceMission {
   std::optional<Eigen::Vector3d> failed_object_;  // the object of the last failed attempt
 
   std::vector<Eigen::Vector3d> slots_;
-  std::size_t next_slot_ = 0;
+  std::vector<bool> slot_filled_;  // per slot of slots_
+  std::size_t slot_ = 0;           // the current attempt's slot: the first free one its rehearsal reaches
   std::vector<Eigen::Vector3d> skipped_objects_;
   std::vector<PickRecord> picks_;
   std::vector<Incident> incidents_;

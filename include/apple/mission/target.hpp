@@ -34,6 +34,7 @@ enum class Reason : std::uint8_t {
   kOutOfReach,        ///< the wrist point of every free approach is outside the arm's reach
   kBlocked,           ///< neighbours leave no approach direction for the open fingers
   kFacingAway,        ///< the only free approaches point away from the arm
+  kNoApproach,        ///< the kinematic rehearsal of the cycle (pre-grasp to place) did not complete
   kLying,             ///< a cluster that is not upright (a knocked-over bottle)
   kApproachTimeout,   ///< the palm did not enter the grasp interval in time
   kNothingInside,     ///< the fingers closed on nothing: the object is gone

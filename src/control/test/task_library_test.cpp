@@ -176,6 +176,13 @@ TEST_F(TaskJacobians, ObstacleDistanceForEverySupportedPair) {
   }
 }
 
+TEST_F(TaskJacobians, HeldObjectCapsuleDistance) {
+  // A bottle held in the palm (a capsule the model does not carry) against a placed bottle and a plane.
+  const robot::LinkCapsule held{.link = palm, .a_link = {0.18, 0.0, -0.12}, .b_link = {0.18, 0.0, 0.12}, .radius = 0.035};
+  check([&] { return std::make_unique<ObstacleDistance>(held, Capsule{.a = {0.9, 0.1, 0.14}, .b = {0.9, 0.1, 0.39}, .radius = 0.04}, 0.02); });
+  check([&] { return std::make_unique<ObstacleDistance>(held, Plane::through({1.14, 0.0, 0.0}, -Eigen::Vector3d::UnitX()), 0.03); });
+}
+
 TEST_F(TaskJacobians, UnsupportedObstaclePairIsRejected) {
   EXPECT_THROW(ObstacleDistance(LinkPoint{palm}, Sphere{}, 0.1), std::invalid_argument);
 }
@@ -183,6 +190,9 @@ TEST_F(TaskJacobians, UnsupportedObstaclePairIsRejected) {
 TEST_F(TaskJacobians, CapsuleSeparation) {
   check([&] { return std::make_unique<CapsuleSeparation>(ModelCapsule{2}, ModelCapsule{8}, 0.02); });
   check([&] { return std::make_unique<CapsuleSeparation>(ModelCapsule{0}, ModelCapsule{5}, 0.02); });
+  // A held object in the palm against the shoulder's capsule.
+  const robot::LinkCapsule held{.link = palm, .a_link = {0.18, 0.0, -0.12}, .b_link = {0.18, 0.0, 0.12}, .radius = 0.035};
+  check([&] { return std::make_unique<CapsuleSeparation>(held, ModelCapsule{1}, 0.02); });
 }
 
 TEST(TaskDynamics, EqualityFollowsTheExponentialAndSaturates) {

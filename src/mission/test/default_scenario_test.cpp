@@ -1,0 +1,54 @@
+// The whole mission on scenarios/default.yaml (what `apple run` runs): six bottles end upright on
+// the half pallet, each inside its slot's cell, and the bottles left on the storage pallet still
+// stand where they stood.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+
+#include "apple/mission/sim_runner.hpp"
+
+namespace apple::mission {
+namespace {
+
+TEST(DefaultScenario, SixBottlesStandInTheirSlotsAndNothingIsKnockedOver) {
+  const std::string root = APPLE_SOURCE_ROOT;
+  sim::World world(sim::load_scenario_file(root + "/scenarios/default.yaml", root));
+  std::cout << "scenario seed " << world.scenario().seed << "\n";
+  const robot::Model model = robot::Model::from_urdf_file(world.scenario().urdf);
+  const MissionConfig config;
+  PickPlaceMission mission(model, config);
+  const RunStatus status = run_mission(world, mission, 150.0);
+  for (const Incident& i : mission.incidents()) std::cout << "incident " << to_string(i.reason) << ": " << i.text << "\n";
+  ASSERT_EQ(status, RunStatus::kDone);
+  EXPECT_EQ(mission.done_reason(), DoneReason::kPicksReached);
+  ASSERT_EQ(mission.picks().size(), static_cast<std::size_t>(config.picks));
+
+  const Eigen::Isometry3d T_base_world = world.T_world_base().inverse();
+  int placed = 0;
+  for (const sim::GoodsSpec& g : world.scenario().goods) {
+    const Eigen::Isometry3d T = T_base_world * world.T_world_body(g.name);
+    const double tilt = std::acos(std::clamp(T.linear()(2, 2), -1.0, 1.0));
+    const auto pick = std::find_if(mission.picks().begin(), mission.picks().end(), [&](const PickRecord& p) {
+      return (p.object_in_base - (T_base_world * g.p_world_bottom)).head<2>().norm() < 0.03;
+    });
+    if (pick == mission.picks().end()) {
+      // Left on the storage pallet: upright where it stood.
+      EXPECT_LT(tilt, 0.05) << g.name;
+      EXPECT_LT((T.translation() - T_base_world * g.p_world_bottom).head<2>().norm(), 0.01) << g.name;
+      continue;
+    }
+    ++placed;
+    std::cout << g.name << " on slot (" << pick->slot_in_base.x() << ", " << pick->slot_in_base.y() << "): at (" << T.translation().x()
+              << ", " << T.translation().y() << "), tilt " << tilt << " rad\n";
+    EXPECT_LT(tilt, 0.1) << g.name;
+    EXPECT_NEAR(T.translation().z(), pick->slot_in_base.z() + 0.5 * g.shape.height_m, 0.01) << g.name;
+    EXPECT_LT(std::abs(T.translation().x() - pick->slot_in_base.x()), 0.5 * config.pattern.pitch_x_m) << g.name;
+    EXPECT_LT(std::abs(T.translation().y() - pick->slot_in_base.y()), 0.5 * config.pattern.pitch_y_m) << g.name;
+  }
+  EXPECT_EQ(placed, config.picks);
+}
+
+}  // namespace
+}  // namespace apple::mission
