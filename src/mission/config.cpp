@@ -25,6 +25,7 @@ void read_vector(const ConfigNode& node, std::string_view key, Eigen::Matrix<dou
 void read_motion(const ConfigNode& n, MotionConfig& m) {
   n.expect_only({"control_period_s", "q_sensing", "sensing_gain", "sensing_max_rate", "sensing_tolerance_rad",
                  "settle_speed_rad_s", "interval_gain", "interval_max_rate", "inside_hold_s", "move_gain", "move_max_rate",
+                 "near_goods_gain", "near_goods_max_rate",
                  "move_tolerance_m", "lift_height_m", "transfer_clearance_m", "place_gain", "place_max_rate",
                  "retreat_back_m", "retreat_up_m", "posture_gain", "approach_timeout_s", "move_timeout_s"});
   read_positive(n, "control_period_s", m.control_period_s);
@@ -37,6 +38,7 @@ void read_motion(const ConfigNode& n, MotionConfig& m) {
                             {"sensing_tolerance_rad", &m.sensing_tolerance_rad}, {"settle_speed_rad_s", &m.settle_speed_rad_s},
                             {"interval_gain", &m.interval_gain}, {"interval_max_rate", &m.interval_max_rate},
                             {"move_gain", &m.move_gain}, {"move_max_rate", &m.move_max_rate},
+                            {"near_goods_gain", &m.near_goods_gain}, {"near_goods_max_rate", &m.near_goods_max_rate},
                             {"move_tolerance_m", &m.move_tolerance_m}, {"place_gain", &m.place_gain},
                             {"place_max_rate", &m.place_max_rate}, {"posture_gain", &m.posture_gain},
                             {"approach_timeout_s", &m.approach_timeout_s}, {"move_timeout_s", &m.move_timeout_s}}) {

@@ -55,11 +55,12 @@ class TrialRig {
   enum class Move : std::uint8_t { kReached, kBlocked, kTimeout };
 
   /// The palm to `T_goal` (base frame): joint limits and, when given, `keep_clear` against the
-  /// gripper body and the open fingertips on level 0, position and orientation on level 1, the
+  /// gripper body and the open fingertips on level 0, position and orientation with `move` on level 1, the
   /// working posture on level 2. kReached within `tolerance_m` and 3 × that in rad (per metre);
   /// kBlocked when the palm, short of that, has moved less than 1 mm in the last 0.2 s (pressed
   /// against the object, or held by a joint limit).
-  Move move_palm(const Eigen::Isometry3d& T_goal, double tolerance_m, double timeout_s, const Capsule* keep_clear = nullptr) {
+  Move move_palm(const Eigen::Isometry3d& T_goal, control::TaskDynamics move, double tolerance_m, double timeout_s,
+                 const Capsule* keep_clear = nullptr) {
     controller_.clear();
     controller_.add(std::make_unique<control::JointPositionLimits>(mission_.safety.joint_limit_margin_rad), 0);
     controller_.add(std::make_unique<control::JointVelocityLimits>(mission_.safety.velocity_scale), 0);
@@ -74,7 +75,6 @@ class TrialRig {
         controller_.add(std::make_unique<control::ObstacleDistance>(tip, *keep_clear, 0.02), 0, obstacle);
       }
     }
-    const control::TaskDynamics move{.gain = mission_.motion.move_gain, .max_rate = mission_.motion.move_max_rate};
     controller_.add(std::make_unique<control::PointPosition>(control::LinkPoint{palm_, Eigen::Vector3d::Zero()}, T_goal.translation()), 1,
                     move);
     controller_.add(std::make_unique<control::FrameOrientation>(palm_, T_goal.linear()), 1, move);
@@ -207,8 +207,12 @@ GraspTrialResult run_grasp_trial(const std::filesystem::path& root, std::uint64_
   // To the pre-grasp pose round the bottle, then in along the approach axis; pressing against the
   // bottle at the end (an offset towards it) is where a real palm would stop too.
   const Capsule bottle{.a = object.base, .b = object.base + object.height * object.axis, .radius = object.radius};
-  if (rig.move_palm(T_pre, 0.01, config.approach_timeout_s, &bottle) != TrialRig::Move::kReached ||
-      rig.move_palm(T_goal, 0.003, config.approach_timeout_s) == TrialRig::Move::kTimeout) {
+  // The mission's dynamics: among the goods to the pre-grasp pose and for the lift, its interval
+  // gains for the last bit.
+  const control::TaskDynamics move{.gain = mission.motion.near_goods_gain, .max_rate = mission.motion.near_goods_max_rate};
+  const control::TaskDynamics approach{.gain = mission.motion.interval_gain, .max_rate = mission.motion.interval_max_rate};
+  if (rig.move_palm(T_pre, move, 0.01, config.approach_timeout_s, &bottle) != TrialRig::Move::kReached ||
+      rig.move_palm(T_goal, approach, 0.003, config.approach_timeout_s) == TrialRig::Move::kTimeout) {
     result.failure = "approach_timeout";
     return result;
   }
@@ -233,7 +237,7 @@ GraspTrialResult run_grasp_trial(const std::filesystem::path& root, std::uint64_
   const double z_bottle_before = world.T_world_body("bottle").translation().z();
   Eigen::Isometry3d T_lift = rig.T_base_palm();
   T_lift.translation().z() += config.lift_m;
-  (void)rig.move_palm(T_lift, 0.01, config.approach_timeout_s);  // judged by the bottle's rise below
+  (void)rig.move_palm(T_lift, move, 0.01, config.approach_timeout_s);  // judged by the bottle's rise below
   rig.hold(config.hold_s, [](const gripper::GraspTick& t) { return t.phase == gripper::GraspPhase::kFailed; });
   const double rise = world.T_world_body("bottle").translation().z() - z_bottle_before;
   if (rig.grasp_tick().phase != gripper::GraspPhase::kHolding) {

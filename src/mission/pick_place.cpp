@@ -226,11 +226,12 @@ void PickPlaceMission::build_stack(Phase phase, const MissionInput& input) {
   if ((phase == Phase::kRetreat || phase == Phase::kSensing) && !holding_object_) add_open_fingers_near_placed(T.translation());
   const LinkPoint palm_origin{palm_link_, Eigen::Vector3d::Zero()};
   const control::TaskDynamics move{.gain = m.move_gain, .max_rate = m.move_max_rate};
+  const control::TaskDynamics near_goods{.gain = m.near_goods_gain, .max_rate = m.near_goods_max_rate};
   const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
-  const auto add_move = [&](LinkPoint point, const Eigen::Vector3d& target) {
+  const auto add_move = [&](LinkPoint point, const Eigen::Vector3d& target, control::TaskDynamics dynamics) {
     move_point_ = point;
     move_target_ = target;
-    controller_.add(std::make_unique<control::PointPosition>(point, target), 1, move);
+    controller_.add(std::make_unique<control::PointPosition>(point, target), 1, dynamics);
   };
   switch (phase) {
     case Phase::kSensing:
@@ -242,14 +243,14 @@ void PickPlaceMission::build_stack(Phase phase, const MissionInput& input) {
       // goods by their spheres (level 0, add_safety) and off the target below.
       move_point_ = palm_origin;
       move_target_ = pre_grasp_;
-      controller_.add(std::make_unique<control::PointPosition>(palm_origin, move_target_), 2, move);
+      controller_.add(std::make_unique<control::PointPosition>(palm_origin, move_target_), 2, near_goods);
       const Line axis{interval_.object.base, interval_.object.axis};
       controller_.add(std::make_unique<control::AxisTowardsLine>(LinkAxis{palm_link_, palm_.approach_axis}, palm_origin, axis,
                                                                  interval_.approach_half_angle - config_.aim.inside_angle),
-                      1, move);
+                      1, near_goods);
       controller_.add(std::make_unique<control::AxisInCone>(LinkAxis{palm_link_, palm_.vertical_axis}, interval_.object.axis,
                                                             interval_.vertical_half_angle - config_.aim.inside_angle),
-                      1, move);
+                      1, near_goods);
       // The target itself keeps the gripper body (and so the open fingers) clear on the way.
       const Capsule target{.a = interval_.object.base,
                            .b = interval_.object.base + interval_.object.height * interval_.object.axis,
@@ -270,12 +271,12 @@ void PickPlaceMission::build_stack(Phase phase, const MissionInput& input) {
       break;
     case Phase::kLift:
       add_held_object();
-      add_move(palm_origin, T.translation() + m.lift_height_m * up);
-      controller_.add(std::make_unique<control::AxisInCone>(LinkAxis{palm_link_, object_axis_in_palm_}, up, 0.04), 1, move);
+      add_move(palm_origin, T.translation() + m.lift_height_m * up, near_goods);
+      controller_.add(std::make_unique<control::AxisInCone>(LinkAxis{palm_link_, object_axis_in_palm_}, up, 0.04), 1, near_goods);
       break;
     case Phase::kTransfer:
       add_held_object();
-      add_move(LinkPoint{palm_link_, object_base_in_palm_}, slots_[slot_] + m.transfer_clearance_m * up);
+      add_move(LinkPoint{palm_link_, object_base_in_palm_}, slots_[slot_] + m.transfer_clearance_m * up, move);
       controller_.add(std::make_unique<control::AxisInCone>(LinkAxis{palm_link_, object_axis_in_palm_}, up, 0.04), 1, move);
       break;
     case Phase::kPlace:
@@ -288,7 +289,7 @@ void PickPlaceMission::build_stack(Phase phase, const MissionInput& input) {
       break;
     }
     case Phase::kRetreat:
-      add_move(palm_origin, retreat_target_);
+      add_move(palm_origin, retreat_target_, move);
       controller_.add(std::make_unique<control::AxisInCone>(LinkAxis{palm_link_, Eigen::Vector3d::UnitZ()}, up, 0.1), 1, move);
       break;
     case Phase::kCapture:

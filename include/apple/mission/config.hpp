@@ -67,20 +67,22 @@ struct MotionConfig {
   /// Level-2 posture of the other phases: an elbow-up configuration reaching the storage pallet's
   /// near rows with the palm level (the nominal of src/control/test/grasp_closed_loop_test.cpp).
   robot::JointVector q_work = (robot::JointVector(7) << -0.375, 1.12, -2.42, -1.17, -1.49, 1.83, -1.36).finished();
-  double sensing_gain = 3.0;              // 1/s, posture to the sensing pose
-  double sensing_max_rate = 1.2;          // rad/s
+  double sensing_gain = 5.0;              // 1/s, posture to the sensing pose
+  double sensing_max_rate = 1.8;          // rad/s (the velocity limits cap it per joint)
   double sensing_tolerance_rad = 0.02;
   double settle_speed_rad_s = 0.05;       // the camera captures once every joint is slower
   double interval_gain = 3.0;
   double interval_max_rate = 0.5;         // m/s (or rad/s) of the grasp interval rows
   double inside_hold_s = 0.03;            // the palm stays inside this long before the grasp
-  double move_gain = 3.0;                 // lift, transfer, retreat: point position gain
-  double move_max_rate = 0.6;             // m/s per axis
+  double move_gain = 5.0;                 // transfer, retreat: point position gain
+  double move_max_rate = 0.8;             // m/s per axis
+  double near_goods_gain = 3.0;           // pre-grasp and lift, among the storage goods: gentler (faster
+  double near_goods_max_rate = 0.6;       // knocks more bottles over; apple eval grasp 67 % vs 57 %)
   double move_tolerance_m = 0.02;
   double lift_height_m = 0.27;            // the held bottle's base clears the neighbours' tops (0.25 m)
   double transfer_clearance_m = 0.30;     // held bottle base above the deck during transfer
-  double place_gain = 3.0;
-  double place_max_rate = 0.3;
+  double place_gain = 5.0;
+  double place_max_rate = 0.4;
   double retreat_back_m = 0.10;           // along -approach
   double retreat_up_m = 0.15;             // the palm then clears the tops of the goods it grasped among
   double posture_gain = 0.5;

@@ -1,9 +1,10 @@
 // The whole mission on scenarios/default.yaml (what `apple run` runs): six bottles end upright on
-// the half pallet, each inside its slot's cell, and the bottles left on the storage pallet still
-// stand where they stood.
+// the half pallet, each within 2 cm of its slot's centre, and the bottles left on the storage
+// pallet still stand where they stood.
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 
@@ -44,8 +45,7 @@ TEST(DefaultScenario, SixBottlesStandInTheirSlotsAndNothingIsKnockedOver) {
               << ", " << T.translation().y() << "), tilt " << tilt << " rad\n";
     EXPECT_LT(tilt, 0.1) << g.name;
     EXPECT_NEAR(T.translation().z(), pick->slot_in_base.z() + 0.5 * g.shape.height_m, 0.01) << g.name;
-    EXPECT_LT(std::abs(T.translation().x() - pick->slot_in_base.x()), 0.5 * config.pattern.pitch_x_m) << g.name;
-    EXPECT_LT(std::abs(T.translation().y() - pick->slot_in_base.y()), 0.5 * config.pattern.pitch_y_m) << g.name;
+    EXPECT_LT((T.translation() - pick->slot_in_base).head<2>().norm(), 0.02) << g.name;  // the placement goal
   }
   EXPECT_EQ(placed, config.picks);
 }

@@ -55,14 +55,10 @@ TEST(SimPick, OneBottleLandsUprightOnTheHalfPalletNearItsSlot) {
   // Upright on the deck: its centre half a bottle above the slot surface, its axis vertical.
   EXPECT_NEAR(p.z(), pick.slot_in_base.z() + 0.125, 0.01);
   EXPECT_GT(T_base_bottle.linear()(2, 2), std::cos(0.1));
-  // In its own slot's cell of the layer pattern, away from the neighbouring slots. The goal is 2 cm
-  // from the slot centre, which the mission does not meet yet (docs/mission.md, "Left"): the bottle
-  // tilts by up to 0.12 rad in the hand during transfer, which the held-object estimate, taken once
-  // at holding, does not follow.
-  const LayerPattern& pattern = config.pattern;
-  EXPECT_LT(std::abs(p.x() - pick.slot_in_base.x()), 0.5 * pattern.pitch_x_m - 0.033);
-  EXPECT_LT(std::abs(p.y() - pick.slot_in_base.y()), 0.5 * pattern.pitch_y_m - 0.033);
-  std::cout << "placement error " << (p - pick.slot_in_base).head<2>().norm() << " m (goal 0.02 m)\n";
+  // Within the 2 cm of the slot centre.
+  const double placement_error = (p - pick.slot_in_base).head<2>().norm();
+  std::cout << "placement error " << placement_error << " m (goal 0.02 m)\n";
+  EXPECT_LT(placement_error, 0.02);
 }
 
 }  // namespace
