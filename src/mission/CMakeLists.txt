@@ -1,5 +1,5 @@
 apple_add_library(mission
-  SOURCES config.cpp target.cpp pick_place.cpp
+  SOURCES config.cpp target.cpp pick_place.cpp pick_place_stacks.cpp pick_place_targets.cpp
   DEPS apple::core apple::robot apple::control apple::grasp apple::gripper apple::perception
   PRIVATE_DEPS fmt::fmt)
 apple_add_library(mission_sim SOURCES sim_runner.cpp grasp_trial.cpp DEPS apple::mission apple::sim PRIVATE_DEPS fmt::fmt)
