@@ -70,13 +70,14 @@ void read_safety(const ConfigNode& n, SafetyConfig& s) {
 void read_target(const ConfigNode& n, TargetConfig& t) {
   n.expect_only({"neighbour_radius_m", "finger_clearance_rad", "sector_half_angle_rad", "max_facing_angle_rad",
                  "max_wrist_reach_m", "min_wrist_reach_m", "wrist_behind_palm_m", "sweep_clearance_m", "same_object_m",
-                 "pre_grasp_distance_m", "pre_grasp_clearance_m", "waypoint_tolerance_m"});
+                 "pre_grasp_distance_m", "grasp_above_low_plane_m", "pre_grasp_clearance_m", "waypoint_tolerance_m"});
   for (auto [key, value] : {std::pair{"neighbour_radius_m", &t.neighbour_radius_m}, {"finger_clearance_rad", &t.finger_clearance_rad},
                             {"sector_half_angle_rad", &t.sector_half_angle_rad}, {"max_facing_angle_rad", &t.max_facing_angle_rad},
                             {"max_wrist_reach_m", &t.max_wrist_reach_m}, {"min_wrist_reach_m", &t.min_wrist_reach_m},
                             {"wrist_behind_palm_m", &t.wrist_behind_palm_m}, {"sweep_clearance_m", &t.sweep_clearance_m},
                             {"same_object_m", &t.same_object_m},
-                            {"pre_grasp_distance_m", &t.pre_grasp_distance_m}, {"pre_grasp_clearance_m", &t.pre_grasp_clearance_m},
+                            {"pre_grasp_distance_m", &t.pre_grasp_distance_m}, {"grasp_above_low_plane_m", &t.grasp_above_low_plane_m},
+                            {"pre_grasp_clearance_m", &t.pre_grasp_clearance_m},
                             {"waypoint_tolerance_m", &t.waypoint_tolerance_m}}) {
     read_positive(n, key, *value);
   }

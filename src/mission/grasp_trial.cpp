@@ -185,22 +185,22 @@ GraspTrialResult run_grasp_trial(const std::filesystem::path& root, std::uint64_
     return result;
   }
 
-  // The nominal palm pose: the aim point of the interval, approach axis horizontal towards the
-  // axis from the shoulder's side, palm z up; then the offset.
+  // The nominal palm pose as the mission aims: inside the shell by the aim, low in the interval,
+  // approach axis horizontal towards the axis from the shoulder's side, palm z up; then the offset.
   const Cylinder object{.base = seen->center - 0.5 * seen->height * seen->axis, .axis = seen->axis, .radius = seen->radius, .height = seen->height};
   const grasp::CylinderInterval interval = grasp::make_cylinder_interval(object, 0.5 * seen->radius * seen->radius, mission.interval);
   Eigen::Vector3d to_shoulder = rig.p_base_link("iiwa_link_2") - seen->center;
   to_shoulder.z() = 0.0;
   const Eigen::Vector3d a = to_shoulder.normalized();  // axis to palm
   const double rho = interval.inner_radius + mission.aim.inside;
-  const double z_mid = 0.5 * (interval.axial_low + interval.axial_high);
+  const double z_grasp = interval.axial_low + mission.target.grasp_above_low_plane_m;
   Eigen::Isometry3d T_goal = Eigen::Isometry3d::Identity();
   Eigen::Matrix3d R;
   R.col(0) = -a;
   R.col(2) = Eigen::Vector3d::UnitZ();
   R.col(1) = R.col(2).cross(R.col(0));
   T_goal.linear() = Eigen::AngleAxisd(result.yaw_offset_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R;
-  T_goal.translation() = object.base + z_mid * object.axis + rho * a + result.offset_m;
+  T_goal.translation() = object.base + z_grasp * object.axis + rho * a + result.offset_m;
   Eigen::Isometry3d T_pre = T_goal;
   T_pre.translation() -= config.pre_grasp_back_m * T_goal.linear().col(0);
 

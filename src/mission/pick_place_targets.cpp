@@ -143,8 +143,10 @@ void PickPlaceMission::prepare_target(const Candidate& candidate, bool upside_do
       neighbour_capsules_.push_back(upright_capsule(other_base, other.height, other.radius + 0.003));
     }
   }
-  const double mid = 0.5 * (interval_.axial_low + interval_.axial_high);
-  pre_grasp_ = interval_.object.base + mid * interval_.object.axis +
+  // Low on the object (above the interval's lower plane, whichever way up the palm is): a finger
+  // that reaches the bottle first pushes it there with less leverage to tip it.
+  const double low_plane_m = (upside_down ? 1.0 - interval.high_fraction : interval.low_fraction) * target_object_.height;
+  pre_grasp_ = target_object_.base + (low_plane_m + config_.target.grasp_above_low_plane_m) * target_object_.axis +
                (interval_.outer_radius + config_.target.pre_grasp_distance_m) * approach_;
 }
 

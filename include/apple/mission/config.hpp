@@ -28,6 +28,8 @@ struct TargetConfig {
   double sweep_clearance_m = 0.01;      // the closing fingers pass the neighbours by at least this
   double same_object_m = 0.03;          // detections closer than this are the same object
   double pre_grasp_distance_m = 0.05;   // pre-grasp point this far outside the interval's outer radius
+  double grasp_above_low_plane_m = 0.02;  // and this far above the interval's lower plane: grasped low, a
+                                          // pushed bottle tips less (apple eval grasp 79 % vs 67 % at mid-height)
   double pre_grasp_clearance_m = 0.02;  // gripper body from the target on the way to the pre-grasp point
   double waypoint_tolerance_m = 0.03;   // the pre-grasp point counts as reached within this
 };
