@@ -20,6 +20,8 @@
 namespace apple::mission {
 namespace {
 
+constexpr double kFallenRad = 0.5;  // a bottle tilted more than this has fallen over
+
 /// The storage pallet of the default scenario with one bottle on it, the arm at the sensing pose.
 sim::Scenario trial_scenario(const std::filesystem::path& root, std::uint64_t seed, const Eigen::Vector2d& xy, double radius) {
   const std::string text = fmt::format(
@@ -214,6 +216,12 @@ GraspTrialResult run_grasp_trial(const std::filesystem::path& root, std::uint64_
   if (rig.move_palm(T_pre, move, 0.01, config.approach_timeout_s, &bottle) != TrialRig::Move::kReached ||
       rig.move_palm(T_goal, approach, 0.003, config.approach_timeout_s) == TrialRig::Move::kTimeout) {
     result.failure = "approach_timeout";
+    return result;
+  }
+
+  // A bottle the approach pushed over is not the grasp's failure: reported apart.
+  if (std::acos(std::clamp(world.T_world_body("bottle").linear()(2, 2), -1.0, 1.0)) > kFallenRad) {
+    result.failure = "knocked_over_in_approach";
     return result;
   }
 

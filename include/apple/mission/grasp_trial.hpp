@@ -33,7 +33,8 @@ struct GraspTrialConfig {
 
 struct GraspTrialResult {
   bool success = false;
-  std::string failure;                  // empty on success: not_detected, approach_timeout, a GraspFailure, dropped
+  std::string failure;                  // empty on success: not_detected, approach_timeout,
+                                        // knocked_over_in_approach, a GraspFailure, dropped
   double radius_m = 0.0;                // the bottle's true radius
   Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();  // palm position offset, base frame
   double yaw_offset_rad = 0.0;
