@@ -66,10 +66,10 @@ void add_eval_grasp_command(CLI::App& eval, int& exit_code) {
     }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const double rate = static_cast<double>(successes) / n;
-    // Trials where the grasp routine ran on a standing bottle (the approach reached the pose and did
-    // not push the bottle over): the routine's own success rate.
+    // Trials where the grasp routine ran on a standing bottle and the arm could lift (the approach
+    // reached the pose without pushing the bottle over): the routine's own success rate.
     int started = n;
-    for (const char* before_grasp : {"camera", "not_detected", "approach_timeout", "knocked_over_in_approach"}) {
+    for (const char* before_grasp : {"camera", "not_detected", "approach_timeout", "knocked_over_in_approach", "lift_not_reached"}) {
       if (const auto it = failures.find(before_grasp); it != failures.end()) started -= it->second;
     }
     const double rate_of_started = started > 0 ? static_cast<double>(successes) / started : 0.0;
@@ -88,7 +88,7 @@ void add_eval_grasp_command(CLI::App& eval, int& exit_code) {
     } else {
       fmt::print("{} trials (seed {}), pull-in {}: {} grasped ({:.1f} %), {} enveloping\n", n, first_seed, config.pull_in ? "on" : "off",
                  successes, 100.0 * rate, enveloping);
-      fmt::print("  {} grasps started on a standing bottle: {:.1f} % held\n", started, 100.0 * rate_of_started);
+      fmt::print("  {} grasps started on a standing bottle and lifted: {:.1f} % held\n", started, 100.0 * rate_of_started);
       fmt::print("  time to a stable grasp: median {:.2f} s, p90 {:.2f} s\n", percentile(time_to_stable, 0.5), percentile(time_to_stable, 0.9));
       for (const auto& [reason, count] : failures) fmt::print("  failed: {} x {}\n", count, reason);
       fmt::print("  {} of the failed trials left the bottle fallen over\n", toppled);

@@ -16,6 +16,7 @@
 #include "apple/perception/detector.hpp"
 #include "apple/robot/kinematics.hpp"
 #include "apple/sim/world.hpp"
+#include "pick_place_shapes.hpp"
 
 namespace apple::mission {
 namespace {
@@ -98,6 +99,42 @@ class TrialRig {
       tick(r.qdot);
     }
     return Move::kTimeout;
+  }
+
+  /// The mission's pre-grasp move (pick_place_stacks.cpp): the palm's approach axis towards the
+  /// object's axis and its vertical axis along it on level 1, the palm to `p_pre` on level 2,
+  /// posture on level 3; the gripper body and the open-finger spheres 0.02 m off `object` on
+  /// level 0. Returns true within 0.03 m with level 1 met.
+  bool move_to_pre_grasp(const Eigen::Vector3d& p_pre, const Capsule& object, control::TaskDynamics move, double timeout_s) {
+    controller_.clear();
+    controller_.add(std::make_unique<control::JointPositionLimits>(mission_.safety.joint_limit_margin_rad), 0);
+    controller_.add(std::make_unique<control::JointVelocityLimits>(mission_.safety.velocity_scale), 0);
+    const control::TaskDynamics obstacle{.gain = mission_.safety.obstacle_gain};
+    const double clearance = mission_.target.pre_grasp_clearance_m;
+    constexpr int kGripperCapsule = 8;
+    controller_.add(std::make_unique<control::ObstacleDistance>(control::ModelCapsule{kGripperCapsule}, object, clearance), 0, obstacle);
+    for (const control::LinkSphere& sphere : detail::open_finger_spheres(mission_.finger, palm_)) {
+      controller_.add(std::make_unique<control::ObstacleDistance>(sphere, object, clearance), 0, obstacle);
+    }
+    const control::LinkPoint origin{palm_, Eigen::Vector3d::Zero()};
+    const Eigen::Vector3d axis = (object.b - object.a).normalized();
+    controller_.add(std::make_unique<control::AxisTowardsLine>(control::LinkAxis{palm_, Eigen::Vector3d::UnitX()}, origin,
+                                                               Line{object.a, axis}, 0.04),
+                    1, move);
+    controller_.add(std::make_unique<control::AxisInCone>(control::LinkAxis{palm_, Eigen::Vector3d::UnitZ()}, axis, 0.04), 1, move);
+    controller_.add(std::make_unique<control::PointPosition>(origin, p_pre), 2, move);
+    controller_.add(std::make_unique<control::Posture>(mission_.motion.q_work), 3, {.gain = mission_.motion.posture_gain});
+    const double end_s = world_.time_s() + timeout_s;
+    while (world_.time_s() < end_s) {
+      const control::ArmTickResult& r = controller_.tick(arm_.q);
+      if (r.status == control::TickStatus::kBadTask) return false;
+      if ((T_base_palm().translation() - p_pre).norm() < mission_.target.waypoint_tolerance_m && r.level_violation.size() > 1 &&
+          r.level_violation[1] < 1e-3) {
+        return true;
+      }
+      tick(r.qdot);
+    }
+    return false;
   }
 
   /// Steps with the arm still for `seconds`, or until `stop` (called with the executor's tick) says so.
@@ -213,7 +250,8 @@ GraspTrialResult run_grasp_trial(const std::filesystem::path& root, std::uint64_
   // gains for the last bit.
   const control::TaskDynamics move{.gain = mission.motion.near_goods_gain, .max_rate = mission.motion.near_goods_max_rate};
   const control::TaskDynamics approach{.gain = mission.motion.interval_gain, .max_rate = mission.motion.interval_max_rate};
-  if (rig.move_palm(T_pre, move, 0.01, config.approach_timeout_s, &bottle) != TrialRig::Move::kReached ||
+  if (!rig.move_to_pre_grasp(T_pre.translation(), bottle, move, config.approach_timeout_s) ||
+      rig.move_palm(T_pre, approach, 0.01, config.approach_timeout_s) == TrialRig::Move::kTimeout ||
       rig.move_palm(T_goal, approach, 0.003, config.approach_timeout_s) == TrialRig::Move::kTimeout) {
     result.failure = "approach_timeout";
     return result;
@@ -241,17 +279,21 @@ GraspTrialResult run_grasp_trial(const std::filesystem::path& root, std::uint64_
   result.enveloping = after_grasp.enveloping;
   result.belt_travel_mm = after_grasp.belt_travel_mm;
 
-  // Lift and hold: the bottle must come along.
+  // Lift and hold: the bottle must come along with the palm.
   const double z_bottle_before = world.T_world_body("bottle").translation().z();
+  const double z_palm_before = rig.T_base_palm().translation().z();
   Eigen::Isometry3d T_lift = rig.T_base_palm();
   T_lift.translation().z() += config.lift_m;
-  (void)rig.move_palm(T_lift, move, 0.01, config.approach_timeout_s);  // judged by the bottle's rise below
+  (void)rig.move_palm(T_lift, move, 0.01, config.approach_timeout_s);  // judged by the rises below
   rig.hold(config.hold_s, [](const gripper::GraspTick& t) { return t.phase == gripper::GraspPhase::kFailed; });
-  const double rise = world.T_world_body("bottle").translation().z() - z_bottle_before;
+  const double palm_rise = rig.T_base_palm().translation().z() - z_palm_before;
+  const double bottle_rise = world.T_world_body("bottle").translation().z() - z_bottle_before;
   if (rig.grasp_tick().phase != gripper::GraspPhase::kHolding) {
     result.failure = std::string(gripper::to_string(rig.grasp_tick().failure));
-  } else if (rise < config.min_rise_m) {
-    result.failure = "dropped";
+  } else if (palm_rise < config.min_lift_m) {
+    result.failure = "lift_not_reached";
+  } else if (palm_rise - bottle_rise > config.max_slide_m) {
+    result.failure = "slid_in_hand";
   } else {
     result.success = true;
   }

@@ -4,7 +4,9 @@
 // the HQP controller to the nominal grasp pose (the middle of the grasp interval's shell, facing
 // the object) disturbed by an approach offset; then the smart grasp (with or without the belt
 // pull-in), a lift and a hold. Success: the executor holds the bottle at the end and it rose with
-// the palm. Deterministic per seed.
+// the palm. The palm reaches the pre-grasp point as the mission's pre-grasp does (orientation cones
+// above the point, the open fingers kept off the bottle), then turns and moves to the disturbed pose.
+// Deterministic per seed.
 
 #include <Eigen/Core>
 
@@ -28,13 +30,15 @@ struct GraspTrialConfig {
   double approach_timeout_s = 6.0;
   double lift_m = 0.10;
   double hold_s = 1.0;                    // after the lift
-  double min_rise_m = 0.08;               // the bottle rose at least this much with the palm
+  double min_lift_m = 0.05;               // the palm rose at least this much (else the arm could not lift)
+  double max_slide_m = 0.01;              // and the bottle with it, short by at most this
 };
 
 struct GraspTrialResult {
   bool success = false;
   std::string failure;                  // empty on success: not_detected, approach_timeout,
-                                        // knocked_over_in_approach, a GraspFailure, dropped
+                                        // knocked_over_in_approach, a GraspFailure, lift_not_reached,
+                                        // slid_in_hand
   double radius_m = 0.0;                // the bottle's true radius
   Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();  // palm position offset, base frame
   double yaw_offset_rad = 0.0;
