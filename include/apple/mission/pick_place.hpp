@@ -11,10 +11,12 @@
 //
 // Every phase runs the HQP ArmController with the same level 0 (joint position and velocity
 // limits, the deck plane, the truck's mast plane, known goods as capsules against the arm's link
-// capsules and gripper body, and, while the hand is open near the storage goods, spheres along the
-// open fingers against boxes round the neighbours), the phase's goal on level 1 (grasp interval, lift point, placement
-// interval, ...) and a posture on level 2; while holding, the held object as a capsule on the palm
-// on level 0 too (against the arm's links, the placed goods and the mast). Frames: everything in the truck base frame (z up), the
+// capsules and gripper body, and, while the hand is open near goods, spheres along the open
+// fingers against them; while holding, the held object as a capsule on the palm against the arm's
+// links, the placed goods and the mast), the phase's goal on level 1 (grasp interval, lift point,
+// placement interval, ...) and a posture below. "Choose" rehearses each candidate's whole cycle on
+// the kinematics (palm upright, then upside down; each free slot) before the arm moves
+// (docs/mission.md, "Rehearsal"). Frames: everything in the truck base frame (z up), the
 // robot::Model's root.
 
 #include <Eigen/Core>
@@ -140,7 +142,8 @@ class PickPlaceMission {
   void prepare_target(const Candidate& candidate, bool upside_down);
   /// Runs pre-grasp, approach, lift, transfer and place on the kinematics alone from `input.arm.q`
   /// (no physics; the same stacks, completion tests and timeouts as tick; the object held where
-  /// the palm met it): the first phase that did not complete, or kDone.
+  /// the palm met it), transfer and place for each free slot in the pattern's order: the first
+  /// phase that did not complete (for the first free slot), or kDone with slot_ set to the slot.
   [[nodiscard]] Phase rehearse_cycle(const MissionInput& input);
   void add_safety(bool with_storage_goods, bool with_open_fingers);
   void add_held_object();
