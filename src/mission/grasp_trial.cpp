@@ -243,8 +243,9 @@ GraspTrialResult run_grasp_trial(const std::filesystem::path& root, std::uint64_
   Eigen::Isometry3d T_pre = T_goal;
   T_pre.translation() -= config.pre_grasp_back_m * T_goal.linear().col(0);
 
-  // To the pre-grasp pose round the bottle, then in along the approach axis; pressing against the
-  // bottle at the end (an offset towards it) is where a real palm would stop too.
+  // To the pre-grasp point as the mission goes there (cones, the bottle kept clear), turn to the
+  // disturbed orientation, then in along the approach axis; pressing against the bottle at the end
+  // (an offset towards it) is where a real palm would stop too.
   const Capsule bottle{.a = object.base, .b = object.base + object.height * object.axis, .radius = object.radius};
   // The mission's dynamics: among the goods to the pre-grasp pose and for the lift, its interval
   // gains for the last bit.
