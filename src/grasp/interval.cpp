@@ -28,7 +28,7 @@ double angle_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 class Margins {
  public:
   void add(double margin, const char* name) {
-    if (margin < worst_.worst_margin || worst_.worst.empty()) {
+    if (margin < worst_.worst_margin || worst_.worst[0] == '\0') {
       worst_.worst_margin = margin;
       worst_.worst = name;
     }

@@ -106,7 +106,7 @@ using Interval = std::variant<CylinderInterval, SphereInterval, BoxInterval, Pla
 struct Membership {
   bool inside = false;
   double worst_margin = 0.0;  // m or rad; >= 0 inside, < 0 outside: the most violated constraint
-  std::string worst;          // its name
+  const char* worst = "";     // its name (static text: checking allocates nothing)
 };
 
 /// Whether the palm pose T_root_palm lies in the interval.
