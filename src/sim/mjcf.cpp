@@ -4,6 +4,8 @@
 
 #include <fmt/core.h>
 
+#include <Eigen/Geometry>
+
 #include <array>
 #include <cmath>
 #include <numbers>
@@ -159,10 +161,17 @@ std::string scene_mjcf(const Scenario& s) {
     out += fmt::format("      <geom class=\"apple_goods\" type=\"box\" pos=\"0 0 {:.6f}\" size=\"{:.6f} {:.6f} {}\"/>\n    </body>\n",
                        -0.5 * h + kFootHalfHeight, a, a, kFootHalfHeight);
   }
-  // The fixed camera of `apple sim`'s scene picture: behind and above the truck, looking at the
-  // storage pallet.
-  out += fmt::format("    <camera name=\"scene\" mode=\"targetbody\" target=\"truck_base\" pos=\"{:.3f} {:.3f} 3.2\" fovy=\"60\"/>\n",
-                     s.truck.x - 2.5, s.truck.y - 3.5);
+  // The fixed camera of the scene pictures (`apple sim`, `apple run`): beside the truck on the
+  // storage side, looking at the half pallet on the forks and the goods in front of the arm.
+  // MuJoCo cameras look along their -z with y up: x = forward x up, y = x x forward.
+  const Eigen::Matrix3d R_truck = Eigen::AngleAxisd(s.truck.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector3d truck(s.truck.x, s.truck.y, 0.0);
+  const Eigen::Vector3d eye = truck + R_truck * Eigen::Vector3d(-0.9, -2.5, 2.1);
+  const Eigen::Vector3d forward = (truck + R_truck * Eigen::Vector3d(0.75, -0.55, 0.2) - eye).normalized();
+  const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ()).normalized();
+  const Eigen::Vector3d up = right.cross(forward);
+  out += fmt::format("    <camera name=\"scene\" pos=\"{:.3f} {:.3f} {:.3f}\" xyaxes=\"{:.4f} {:.4f} {:.4f} {:.4f} {:.4f} {:.4f}\" fovy=\"50\"/>\n",
+                     eye.x(), eye.y(), eye.z(), right.x(), right.y(), right.z(), up.x(), up.y(), up.z());
   out += "  </worldbody>\n</mujoco>\n";
   return out;
 }
