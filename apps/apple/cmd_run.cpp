@@ -134,7 +134,7 @@ int run(const RunOptions& options) {
   auto& picks = summary["picks"] = nlohmann::json::array();
   for (const auto& p : mission.picks()) {
     picks.push_back({{"cycle_s", p.end_s - p.start_s}, {"grasp_s", p.grasp_duration_s}, {"attempts", p.attempts},
-                     {"enveloping", p.enveloping},
+                     {"enveloping", p.enveloping}, {"palm", p.upside_down ? "upside_down" : "upright"},
                      {"object", {p.object_in_base.x(), p.object_in_base.y(), p.object_in_base.z()}},
                      {"slot", {p.slot_in_base.x(), p.slot_in_base.y(), p.slot_in_base.z()}}});
   }
@@ -155,7 +155,11 @@ int run(const RunOptions& options) {
 
   log->info("done ({}): {} picks in {:.1f} s simulated, {:.1f} s wall ({:.2f}x real time)", mission::to_string(mission.done_reason()),
             mission.picks().size(), world.time_s(), wall_s, world.time_s() / wall_s);
-  for (const auto& p : mission.picks()) log->info("  pick: cycle {:.2f} s, grasp {:.2f} s, attempts {}", p.end_s - p.start_s, p.grasp_duration_s, p.attempts);
+  for (const auto& p : mission.picks()) {
+    log->info("  pick: cycle {:.2f} s, grasp {:.2f} s ({}, palm {}), attempts {}, slot ({:.2f}, {:.2f})", p.end_s - p.start_s,
+              p.grasp_duration_s, p.enveloping ? "enveloping" : "pinch", p.upside_down ? "upside down" : "upright", p.attempts,
+              p.slot_in_base.x(), p.slot_in_base.y());
+  }
   for (const auto& i : mission.incidents()) log->info("  {}: {} ({})", i.skipped ? "skipped" : "failed", mission::to_string(i.reason), i.text);
   log->info("  HQP tick (wall): median {:.3f} ms, p90 {:.3f} ms, max {:.3f} ms over {} ticks", percentile(tick_ms, 0.5),
             percentile(tick_ms, 0.9), percentile(tick_ms, 1.0), tick_ms.size());

@@ -283,7 +283,8 @@ const MissionOutput& PickPlaceMission::tick(const MissionInput& input) {
                           .attempts = attempts_ + 1,
                           .object_in_base = target_center_,
                           .slot_in_base = slots_[slot_],
-                          .enveloping = grasp_tick_.enveloping});
+                          .enveloping = grasp_tick_.enveloping,
+                          .upside_down = upside_down_});
         slot_filled_[slot_] = true;
         consecutive_failures_ = 0;
         attempts_ = 0;

@@ -101,6 +101,7 @@ void PickPlaceMission::detect_and_choose(const MissionInput& input) {
   const perception::DetectedCylinder& cylinder = detection_.cylinders[static_cast<std::size_t>(chosen->index)];
   if (!failed_object_ || (*failed_object_ - cylinder.center).head<2>().norm() > config_.target.same_object_m) attempts_ = 0;
   placed_before_attempt_ = picks_.size();
+  upside_down_ = upside_down;
   enter(Phase::kPreGrasp, input,
         fmt::format("{} objects detected; target at {} r {:.3f} m, approach from {:.0f} deg (sector +-{:.0f} deg), "
                     "palm {}, wrist reach {:.2f} m, attempt {}",

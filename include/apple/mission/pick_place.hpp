@@ -98,6 +98,7 @@ struct PickRecord {
   Eigen::Vector3d object_in_base = Eigen::Vector3d::Zero();
   Eigen::Vector3d slot_in_base = Eigen::Vector3d::Zero();
   bool enveloping = false;
+  bool upside_down = false;   // grasped with the palm's vertical axis against the object's
 };
 
 class PickPlaceMission {
@@ -190,6 +191,7 @@ class PickPlaceMission {
   std::vector<Sphere> lying_goods_;      // rejected (not upright) clusters
   std::vector<Capsule> neighbour_capsules_;  // the neighbours within reach of the open fingers
   Cylinder target_object_;              // the target as detected (base at the bottom, axis up)
+  bool upside_down_ = false;            // the current attempt grasps with the palm upside down
   grasp::CylinderInterval interval_;     // round target_object_, described from its top when upside down
   Eigen::Vector3d approach_ = Eigen::Vector3d::UnitX();   // horizontal, axis towards the palm
   Eigen::Vector3d object_base_in_palm_ = Eigen::Vector3d::Zero();
