@@ -10,3 +10,4 @@ apple_add_test(mission_robustness_test SOURCES test/robustness_test.cpp DEPS app
 apple_add_test(mission_grasp_trial_test SOURCES test/grasp_trial_test.cpp DEPS apple::mission_sim)
 apple_add_test(mission_default_scenario_test SOURCES test/default_scenario_test.cpp DEPS apple::mission_sim)
 apple_add_test(mission_tick_allocation_test SOURCES test/tick_allocation_test.cpp DEPS apple::mission_sim apple_test_support)
+apple_add_test(mission_state_machine_test SOURCES test/state_machine_test.cpp DEPS apple::mission)
