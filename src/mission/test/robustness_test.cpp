@@ -26,86 +26,6 @@ constexpr double kBottleRadius = 0.033;   // m
 constexpr double kBottleHalfHeight = 0.125;  // m: a bottle's body origin is its centre
 constexpr double kMaxSimS = 20.0;         // s of simulated time per test
 
-std::string bottle_at(const std::string& name, double x, double y) {
-  return "  - {name: " + name + ", type: bottle, position: [" + std::to_string(x) + ", " + std::to_string(y) + ", 0.144]}\n";
-}
-
-MissionConfig one_pick() {
-  MissionConfig config;
-  config.picks = 1;
-  return config;
-}
-
-/// Called on every tick: `before_tick` may rewrite the sensed input (a faulty driver), `after_tick`
-/// sees the output and may move things in the world before the physics steps.
-struct TickHooks {
-  std::function<void(MissionInput&)> before_tick;
-  std::function<void(const MissionOutput&)> after_tick;
-};
-
-/// One simulated world and mission, ticked by `run` like run_mission, with hooks between the ticks.
-struct SimMission {
-  SimMission(const std::string& objects, std::uint64_t seed)
-      : world(testing::storage_scenario(objects, seed)),
-        model(robot::Model::from_urdf_file(world.scenario().urdf)),
-        mission(model, one_pick()),
-        runner(world, mission) {
-    std::cout << "scenario seed " << seed << "\n";
-  }
-
-  /// Ticks until the mission is done, the driver faults or `max_sim_s` passed; prints the phase
-  /// changes and, at the end, the incidents.
-  RunStatus run(double max_sim_s, const TickHooks& hooks = {}) {
-    RunStatus status = RunStatus::kTimeLimit;
-    while (world.time_s() < max_sim_s) {
-      if (runner.sense(input) != RunStatus::kRunning) {
-        status = RunStatus::kDriverFault;
-        break;
-      }
-      if (hooks.before_tick) hooks.before_tick(input);
-      const MissionOutput& output = mission.tick(input);
-      if (output.detected) ++detections;
-      if (output.phase_changed) {
-        phases.push_back(mission.phase());
-        std::cout << input.now_s << " s " << to_string(mission.phase()) << ": " << mission.event() << "\n";
-      }
-      if (hooks.after_tick) hooks.after_tick(output);
-      if (mission.phase() == Phase::kDone) {
-        status = RunStatus::kDone;
-        break;
-      }
-      if (runner.act(output) != RunStatus::kRunning) {
-        status = RunStatus::kDriverFault;
-        break;
-      }
-    }
-    for (const Incident& i : mission.incidents()) {
-      std::cout << "incident at " << i.time_s << " s " << to_string(i.reason) << (i.skipped ? " (skipped)" : "") << ": " << i.text
-                << " at " << i.object_in_base.transpose() << "\n";
-    }
-    std::cout << "run " << to_string(status) << " after " << world.time_s() << " s simulated, done "
-              << to_string(mission.done_reason()) << ", " << mission.picks().size() << " picks, " << detections << " detections\n";
-    if (status == RunStatus::kDriverFault) std::cout << "driver fault: " << runner.error() << "\n";
-    return status;
-  }
-
-  [[nodiscard]] Eigen::Vector3d p_base_body(const std::string& name) const {
-    return (world.T_world_base().inverse() * world.T_world_body(name)).translation();
-  }
-  [[nodiscard]] int attempts_failed() const {
-    return static_cast<int>(std::count_if(mission.incidents().begin(), mission.incidents().end(),
-                                          [](const Incident& i) { return !i.skipped; }));
-  }
-
-  sim::World world;
-  robot::Model model;
-  PickPlaceMission mission;
-  SimRunner runner;
-  MissionInput input;
-  int detections = 0;         // ticks that ran the detector
-  std::vector<Phase> phases;  // every phase entered, in order
-};
-
 /// The phases entered after the first one equal to `from`, in order.
 std::vector<Phase> phases_after(const std::vector<Phase>& phases, Phase from) {
   const auto it = std::find(phases.begin(), phases.end(), from);
@@ -113,11 +33,11 @@ std::vector<Phase> phases_after(const std::vector<Phase>& phases, Phase from) {
 }
 
 TEST(MissionRobustness, BottleTakenAwayAfterDetectionFailsAsNothingInsideAndEndsOnAFreshDetection) {
-  SimMission sim(bottle_at("bottle", 0.75, -1.1), 3);
+  testing::SimMission sim(testing::bottle_at("bottle", 0.75, -1.1), 3);
   // The base frame is the hall frame here (truck at the origin, yaw 0): incidents compare with it.
   ASSERT_TRUE(sim.world.T_world_base().isApprox(Eigen::Isometry3d::Identity(), 1e-9));
   bool taken = false;
-  TickHooks hooks;
+  testing::TickHooks hooks;
   hooks.after_tick = [&](const MissionOutput& output) {
     if (taken || !output.phase_changed || sim.mission.phase() != Phase::kApproach) return;
     // Someone takes the bottle while the hand approaches it: onto the hall floor, far away.
@@ -143,7 +63,7 @@ TEST(MissionRobustness, BottleTakenAwayAfterDetectionFailsAsNothingInsideAndEnds
 }
 
 TEST(MissionRobustness, LyingBottleIsSkippedAndKeptClearOfWhileTheUprightOneIsPlaced) {
-  SimMission sim(bottle_at("bottle", 0.75, -1.1) + bottle_at("knocked", 0.45, -1.1), 3);
+  testing::SimMission sim(testing::bottle_at("bottle", 0.75, -1.1) + testing::bottle_at("knocked", 0.45, -1.1), 3);
   ASSERT_TRUE(sim.world.T_world_base().isApprox(Eigen::Isometry3d::Identity(), 1e-9));
   // Knocked over before the first tick: axis along y, resting on its side on the deck.
   Eigen::Isometry3d T_world_knocked = Eigen::Isometry3d::Identity();
@@ -179,7 +99,7 @@ TEST(MissionRobustness, LyingBottleIsSkippedAndKeptClearOfWhileTheUprightOneIsPl
 }
 
 TEST(MissionRobustness, OverCurrentDuringTheGraspProtectsTheMotorRetreatsAndRetries) {
-  SimMission sim(bottle_at("bottle", 0.75, -1.1), 3);
+  testing::SimMission sim(testing::bottle_at("bottle", 0.75, -1.1), 3);
   const double injected_mA = sim.mission.config().gripper.protect_threshold_mA + 100.0;
   const auto over_current = [&] {
     return std::any_of(sim.mission.incidents().begin(), sim.mission.incidents().end(),
@@ -188,7 +108,7 @@ TEST(MissionRobustness, OverCurrentDuringTheGraspProtectsTheMotorRetreatsAndRetr
   int injections = 0;
   std::vector<gripper::GripperCommand> after_fault;  // gripper commands from the over-current tick on
   std::optional<Eigen::Isometry3d> T_world_bottle_recapture;  // ground truth when the retry looks again
-  TickHooks hooks;
+  testing::TickHooks hooks;
   hooks.before_tick = [&](MissionInput& input) {
     // A faulty opening motor at the read boundary: UT exceeded while the fingers pull in or hold.
     const gripper::GraspPhase grasp = sim.mission.grasp_tick().phase;
@@ -247,7 +167,7 @@ TEST(MissionRobustness, OverCurrentDuringTheGraspProtectsTheMotorRetreatsAndRetr
 TEST(MissionRobustness, BottleBeyondTheArmsReachIsSkippedWithoutAnAttempt) {
   // Shoulder at (0.37, -0.52, 0.595): the wrist point of a bottle here is 0.83 m from it, beyond
   // max_wrist_reach_m (0.78 m), and the palm camera at the sensing pose still sees it.
-  SimMission sim(bottle_at("bottle", 0.1, -1.6), 3);
+  testing::SimMission sim(testing::bottle_at("bottle", 0.1, -1.6), 3);
   ASSERT_TRUE(sim.world.T_world_base().isApprox(Eigen::Isometry3d::Identity(), 1e-9));
   const RunStatus status = sim.run(kMaxSimS);
   ASSERT_EQ(status, RunStatus::kDone);

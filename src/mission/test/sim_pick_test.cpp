@@ -5,44 +5,26 @@
 
 #include <iostream>
 
-#include "apple/mission/sim_runner.hpp"
 #include "mission_scenarios.hpp"
 
 namespace apple::mission {
 namespace {
 
 TEST(SimPick, OneBottleLandsUprightOnTheHalfPalletNearItsSlot) {
-  constexpr std::uint64_t kSeed = 3;
-  std::cout << "scenario seed " << kSeed << "\n";
-  sim::World world(testing::storage_scenario("  - {name: bottle, type: bottle, position: [0.75, -1.1, 0.144]}\n", kSeed));
-  const robot::Model model = robot::Model::from_urdf_file(world.scenario().urdf);
-  MissionConfig config;
-  config.picks = 1;
-  PickPlaceMission mission(model, config);
-  SimRunner runner(world, mission);
-  MissionInput input;
+  testing::SimMission sim(testing::bottle_at("bottle", 0.75, -1.1), 3);
+  const sim::World& world = sim.world;
+  const PickPlaceMission& mission = sim.mission;
   Eigen::Vector3d estimate_error = Eigen::Vector3d::Constant(INFINITY);
-  RunStatus status = RunStatus::kTimeLimit;
-  while (world.time_s() < 20.0) {
-    ASSERT_EQ(runner.sense(input), RunStatus::kRunning) << runner.error();
-    const MissionOutput& output = mission.tick(input);
-    if (output.phase_changed) std::cout << input.now_s << " s " << to_string(mission.phase()) << ": " << mission.event() << "\n";
-    if (output.phase_changed && mission.phase() == Phase::kLift) {
-      // The held-object estimate against the truth: the bottle's base (its body origin is its centre).
-      const Eigen::Isometry3d T_palm_bottle = world.T_world_body("palm").inverse() * world.T_world_body("bottle");
-      const Eigen::Vector3d base_true = T_palm_bottle * Eigen::Vector3d(0.0, 0.0, -0.125);
-      estimate_error = mission.object_base_in_palm() - base_true;
-      std::cout << "held base in palm: estimate " << mission.object_base_in_palm().transpose() << ", truth " << base_true.transpose()
-                << "\n";
-    }
-    if (mission.phase() == Phase::kDone) {
-      status = RunStatus::kDone;
-      break;
-    }
-    ASSERT_EQ(runner.act(output), RunStatus::kRunning) << runner.error();
-  }
-  ASSERT_EQ(status, RunStatus::kDone);
-  for (const auto& i : mission.incidents()) std::cout << "incident " << to_string(i.reason) << ": " << i.text << "\n";
+  testing::TickHooks hooks;
+  hooks.after_tick = [&](const MissionOutput& output) {
+    if (!output.phase_changed || mission.phase() != Phase::kLift) return;
+    // The held-object estimate against the truth: the bottle's base (its body origin is its centre).
+    const Eigen::Isometry3d T_palm_bottle = world.T_world_body("palm").inverse() * world.T_world_body("bottle");
+    const Eigen::Vector3d base_true = T_palm_bottle * Eigen::Vector3d(0.0, 0.0, -0.125);
+    estimate_error = mission.object_base_in_palm() - base_true;
+    std::cout << "held base in palm: estimate " << mission.object_base_in_palm().transpose() << ", truth " << base_true.transpose() << "\n";
+  };
+  ASSERT_EQ(sim.run(20.0, hooks), RunStatus::kDone);
   EXPECT_EQ(mission.done_reason(), DoneReason::kPicksReached);
   ASSERT_EQ(mission.picks().size(), 1U);
   const PickRecord& pick = mission.picks()[0];
