@@ -51,7 +51,8 @@ class TrialRig {
         executor_(grasp),
         kinematics_(model),
         palm_(model.link_index("palm")),
-        steps_per_tick_(static_cast<int>(std::lround(mission.motion.control_period_s / world.timestep_s()))) {
+        steps_per_tick_(static_cast<int>(std::lround(mission.motion.control_period_s / world.timestep_s()))),
+        qd_max_(model.velocity_limits()) {
     executor_.open();
   }
 
@@ -102,10 +103,11 @@ class TrialRig {
   }
 
   /// The mission's pre-grasp move (pick_place_stacks.cpp): the palm's approach axis towards the
-  /// object's axis and its vertical axis along it on level 1, the palm to `p_pre` on level 2,
+  /// object's axis and its vertical axis along it on level 1 (within `interval`'s cones less the aim), the palm to `p_pre` on level 2,
   /// posture on level 3; the gripper body and the open-finger spheres 0.02 m off `object` on
   /// level 0. Returns true within 0.03 m with level 1 met.
-  bool move_to_pre_grasp(const Eigen::Vector3d& p_pre, const Capsule& object, control::TaskDynamics move, double timeout_s) {
+  bool move_to_pre_grasp(const Eigen::Vector3d& p_pre, const Capsule& object, const grasp::CylinderInterval& interval,
+                         control::TaskDynamics move, double timeout_s) {
     controller_.clear();
     controller_.add(std::make_unique<control::JointPositionLimits>(mission_.safety.joint_limit_margin_rad), 0);
     controller_.add(std::make_unique<control::JointVelocityLimits>(mission_.safety.velocity_scale), 0);
@@ -119,9 +121,12 @@ class TrialRig {
     const control::LinkPoint origin{palm_, Eigen::Vector3d::Zero()};
     const Eigen::Vector3d axis = (object.b - object.a).normalized();
     controller_.add(std::make_unique<control::AxisTowardsLine>(control::LinkAxis{palm_, Eigen::Vector3d::UnitX()}, origin,
-                                                               Line{object.a, axis}, 0.04),
+                                                               Line{object.a, axis},
+                                                               interval.approach_half_angle - mission_.aim.inside_angle),
                     1, move);
-    controller_.add(std::make_unique<control::AxisInCone>(control::LinkAxis{palm_, Eigen::Vector3d::UnitZ()}, axis, 0.04), 1, move);
+    controller_.add(std::make_unique<control::AxisInCone>(control::LinkAxis{palm_, Eigen::Vector3d::UnitZ()}, axis,
+                                                          interval.vertical_half_angle - mission_.aim.inside_angle),
+                    1, move);
     controller_.add(std::make_unique<control::PointPosition>(origin, p_pre), 2, move);
     controller_.add(std::make_unique<control::Posture>(mission_.motion.q_work), 3, {.gain = mission_.motion.posture_gain});
     const double end_s = world_.time_s() + timeout_s;
@@ -167,8 +172,7 @@ class TrialRig {
       g = {.mode = gripper::OpeningMode::kPosition, .opening_current_mA = executor_.config().opening_current_mA, .opening_rad = 0.0,
            .belt_velocity_mm_s = {}};
     }
-    const robot::JointVector limit = model_.velocity_limits();
-    (void)world_.arm().command({.mode = robot::ArmCommandMode::kVelocity, .q = {}, .qd = qd.cwiseMax(-limit).cwiseMin(limit)});
+    (void)world_.arm().command({.mode = robot::ArmCommandMode::kVelocity, .q = {}, .qd = qd.cwiseMax(-qd_max_).cwiseMin(qd_max_)});
     (void)world_.gripper().command(g);
     for (int i = 0; i < steps_per_tick_; ++i) world_.step();
     read();
@@ -182,6 +186,7 @@ class TrialRig {
   robot::KinematicsData kinematics_;
   int palm_;
   int steps_per_tick_;
+  robot::JointVector qd_max_;
   robot::ArmState arm_;
   gripper::GripperState gripper_;
   gripper::GraspTick grasp_tick_;
@@ -251,7 +256,7 @@ GraspTrialResult run_grasp_trial(const std::filesystem::path& root, std::uint64_
   // gains for the last bit.
   const control::TaskDynamics move{.gain = mission.motion.near_goods_gain, .max_rate = mission.motion.near_goods_max_rate};
   const control::TaskDynamics approach{.gain = mission.motion.interval_gain, .max_rate = mission.motion.interval_max_rate};
-  if (!rig.move_to_pre_grasp(T_pre.translation(), bottle, move, config.approach_timeout_s) ||
+  if (!rig.move_to_pre_grasp(T_pre.translation(), bottle, interval, move, config.approach_timeout_s) ||
       rig.move_palm(T_pre, approach, 0.01, config.approach_timeout_s) == TrialRig::Move::kTimeout ||
       rig.move_palm(T_goal, approach, 0.003, config.approach_timeout_s) == TrialRig::Move::kTimeout) {
     result.failure = "approach_timeout";
