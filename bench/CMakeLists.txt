@@ -3,7 +3,7 @@ add_library(apple_bench STATIC bench_report.cpp benchmarks.cpp kinematics_bench.
 target_include_directories(apple_bench PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(apple_bench
   PUBLIC benchmark::benchmark nlohmann_json::nlohmann_json
-  PRIVATE apple::robot apple::robot_kdl apple::perception apple::hqp apple::control apple::sim mujoco::mujoco fmt::fmt)
+  PRIVATE apple::robot apple::robot_kdl apple::perception apple::hqp apple::control apple::sim apple::testing mujoco::mujoco fmt::fmt)
 if(APPLE_WITH_PCL)
   # The PCL baseline of `apple bench detect`; PCL reaches no other target. PCL's config looks for
   # VTK as an optional dependency, and Debian's VTK config fails without MPI: we need no VTK.

@@ -7,7 +7,7 @@
 // src/control/test/grasp_closed_loop_test.cpp (joint limits and 12 capsule distances on level 0,
 // the grasp interval on level 1, posture on level 2) at 10 ticks along the convergence from each
 // of 5 seeded starts. A grasp call solves the next recorded stack; warm solves them in tick order
-// with one workspace, as the controller does. grasp_synthetic is make_grasp_like_stack(): a cold
+// with one workspace, as the controller does. grasp_synthetic is apple::testing::make_grasp_like_stack(): a cold
 // start with many distance rows violated at once (about 20 active-set steps), the worst case.
 
 #include <benchmark/benchmark.h>
@@ -19,9 +19,9 @@
 #include <string>
 #include <vector>
 
-#include "apple/control/grasp_scene.hpp"
+#include "apple/testing/grasp_scene.hpp"
 #include "apple/control/task_library.hpp"
-#include "apple/hqp/example_stacks.hpp"
+#include "apple/testing/example_stacks.hpp"
 #include "apple/hqp/reference.hpp"
 #include "apple/hqp/solver.hpp"
 #include "bench_report.hpp"
@@ -41,16 +41,16 @@ constexpr int kStarts = 5;
 
 Stacks record_grasp_stacks() {
   const robot::Model model = robot::Model::from_urdf_file(kUrdfPath);
-  const control::GraspScene scene = control::grasp_scene();
+  const apple::testing::GraspScene scene = apple::testing::grasp_scene();
   control::ArmController controller(model, {.period = kDt});
-  control::add_scene_safety(controller, scene, 0);
-  control::add_scene_interval(controller, scene, model.link_index("palm"), 1);
+  apple::testing::add_scene_safety(controller, scene, 0);
+  apple::testing::add_scene_interval(controller, scene, model.link_index("palm"), 1);
   controller.add(std::make_unique<control::Posture>(scene.q_nominal), 2, {.gain = 0.5});
 
   std::mt19937 rng(777);
   Stacks stacks;
   for (int start = 0; start < kStarts; ++start) {
-    robot::JointVector q = control::random_start(model, scene, rng);
+    JointVector q = apple::testing::random_start(model, scene, rng);
     for (int tick = 0; tick <= kRecordedTicks[std::size(kRecordedTicks) - 1]; ++tick) {
       const control::ArmTickResult& result = controller.tick(q);
       if (std::find(std::begin(kRecordedTicks), std::end(kRecordedTicks), tick) != std::end(kRecordedTicks)) {
@@ -108,10 +108,10 @@ void add_stack_cases(const std::string& name, const std::shared_ptr<const Stacks
 }  // namespace
 
 void add_hqp_cases() {
-  add_stack_cases("stack_a", std::make_shared<const Stacks>(Stacks{hqp::make_stack_a()}));
-  add_stack_cases("stack_b", std::make_shared<const Stacks>(Stacks{hqp::make_stack_b()}));
+  add_stack_cases("stack_a", std::make_shared<const Stacks>(Stacks{apple::testing::make_stack_a()}));
+  add_stack_cases("stack_b", std::make_shared<const Stacks>(Stacks{apple::testing::make_stack_b()}));
   add_stack_cases("grasp", std::make_shared<const Stacks>(record_grasp_stacks()));
-  add_stack_cases("grasp_synthetic", std::make_shared<const Stacks>(Stacks{hqp::make_grasp_like_stack()}));
+  add_stack_cases("grasp_synthetic", std::make_shared<const Stacks>(Stacks{apple::testing::make_grasp_like_stack()}));
 }
 
 }  // namespace apple::bench

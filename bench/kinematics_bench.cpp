@@ -20,11 +20,11 @@ namespace {
 const std::string kUrdfPath = std::string(APPLE_SOURCE_ROOT) + "/models/apple/apple_iiwa14.urdf";
 constexpr int kConfigurations = 1024;
 
-std::vector<robot::JointVector> seeded_configurations(const robot::Model& model) {
+std::vector<JointVector> seeded_configurations(const robot::Model& model) {
   std::mt19937 rng(7);
-  std::vector<robot::JointVector> qs;
+  std::vector<JointVector> qs;
   for (int i = 0; i < kConfigurations; ++i) {
-    robot::JointVector q(model.dof());
+    JointVector q(model.dof());
     for (int j = 0; j < model.dof(); ++j) {
       q[j] = std::uniform_real_distribution<double>(model.limits(j).lower, model.limits(j).upper)(rng);
     }
@@ -44,7 +44,7 @@ std::string read_file(const std::string& path) {
 
 void add_kinematics_cases() {
   auto model = std::make_shared<const robot::Model>(robot::Model::from_urdf_file(kUrdfPath));
-  auto qs = std::make_shared<const std::vector<robot::JointVector>>(seeded_configurations(*model));
+  auto qs = std::make_shared<const std::vector<JointVector>>(seeded_configurations(*model));
 
   add_case("fk_jacobian_iiwa14", "apple", [model, qs](benchmark::State& state) {
     robot::KinematicsData data(*model);

@@ -40,7 +40,7 @@ void add_sim_cases() {
     for (auto _ : state) awake->step();
   });
   add_case("palm_depth_frame", "apple", [world](benchmark::State& state) {
-    perception::DepthFrame frame;
+    interfaces::DepthFrame frame;
     for (auto _ : state) {
       benchmark::DoNotOptimize(world->palm_camera().capture(frame));
     }
@@ -69,7 +69,7 @@ void add_sim_cases() {
     }
   });
   add_case("lidar_scan_32x360", "apple", [world](benchmark::State& state) {
-    localization::LidarScan scan;
+    interfaces::LidarScan scan;
     for (auto _ : state) benchmark::DoNotOptimize(world->lidar().capture(scan));
   });
 }

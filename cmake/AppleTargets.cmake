@@ -24,6 +24,16 @@ function(apple_add_library name)
   _apple_common(apple_${name})
 endfunction()
 
+# apple_add_interface_library(NAME DEPS ...): header-only library apple_NAME, alias apple::NAME,
+# public headers in include/apple/NAME.
+function(apple_add_interface_library name)
+  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
+  add_library(apple_${name} INTERFACE)
+  add_library(apple::${name} ALIAS apple_${name})
+  target_include_directories(apple_${name} INTERFACE "${PROJECT_SOURCE_DIR}/include")
+  target_link_libraries(apple_${name} INTERFACE ${ARG_DEPS})
+endfunction()
+
 # apple_add_test(NAME SOURCES ... DEPS ...): a GoogleTest executable registered with CTest.
 function(apple_add_test name)
   if(NOT APPLE_BUILD_TESTS)

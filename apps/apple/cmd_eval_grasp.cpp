@@ -1,5 +1,5 @@
 // apple eval grasp: success rate and time to a stable grasp over randomized single-bottle trials
-// (mission::run_grasp_trial), with or without the belt pull-in.
+// (eval::run_grasp_trial), with or without the belt pull-in.
 
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
@@ -12,7 +12,10 @@
 #include <vector>
 
 #include "apple/core/config.hpp"
-#include "apple/mission/grasp_trial.hpp"
+#include "apple/core/data_root.hpp"
+#include "apple/core/fields.hpp"
+#include "apple/core/statistics.hpp"
+#include "apple/eval/grasp_trial.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"
 
@@ -21,11 +24,6 @@ namespace {
 
 constexpr double kToppledRad = 0.5;  // a bottle tilted more than this has fallen over
 
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5)];
-}
 
 }  // namespace
 
@@ -34,13 +32,14 @@ void add_eval_grasp_command(CLI::App& eval, int& exit_code) {
   auto* trials = cmd->add_option("--trials", "Number of trials")->default_val(200)->check(CLI::Range(1, 100000));
   auto* seed = cmd->add_option("--seed", "Seed of the first trial (trial i uses seed + i)")->default_val(1);
   auto* no_pull_in = cmd->add_flag("--no-pull-in")->description("Ablation: the belts stay still during the grasp");
-  auto* root = cmd->add_option("--root", "Folder that holds models/")->default_val(std::string(APPLE_SOURCE_ROOT))->check(CLI::ExistingDirectory);
-  auto* config_path = cmd->add_option("--config", "MissionConfig YAML (docs/mission.md)")->check(CLI::ExistingFile);
+  auto* root = cmd->add_option("--root", "Folder that holds models/ (default: found, see data_root)")->check(CLI::ExistingDirectory);
+  auto* config_path = cmd->add_option("--config", "PickPlaceConfig YAML (docs/mission.md)")->check(CLI::ExistingFile);
   auto* json = cmd->add_flag("--json")->description("Print one JSON object instead of text");
   cmd->callback([&exit_code, trials, seed, no_pull_in, root, config_path, json] {
-    const mission::MissionConfig mission =
-        config_path->count() > 0 ? mission::mission_config_from(ConfigNode::load_file(config_path->as<std::string>())) : mission::MissionConfig{};
-    const mission::GraspTrialConfig config{.pull_in = no_pull_in->count() == 0};
+    skills::PickPlaceConfig skill;
+    if (config_path->count() > 0) read_config(ConfigNode::load_file(config_path->as<std::string>()), skill);
+    const std::filesystem::path data = root->count() > 0 ? std::filesystem::path(root->as<std::string>()) : data_root();
+    const eval::GraspTrialConfig config{.pull_in = no_pull_in->count() == 0};
     const int n = trials->as<int>();
     const auto first_seed = seed->as<std::uint64_t>();
     int successes = 0, enveloping = 0, toppled = 0;  // toppled: failed trials whose bottle fell over
@@ -48,7 +47,7 @@ void add_eval_grasp_command(CLI::App& eval, int& exit_code) {
     std::map<std::string, int> failures;
     const auto start = std::chrono::steady_clock::now();
     for (int i = 0; i < n; ++i) {
-      const mission::GraspTrialResult r = mission::run_grasp_trial(root->as<std::string>(), first_seed + static_cast<std::uint64_t>(i), config, mission);
+      const eval::GraspTrialResult r = eval::run_grasp_trial(data, first_seed + static_cast<std::uint64_t>(i), config, skill);
       if (r.success) {
         ++successes;
         time_to_stable.push_back(r.time_to_stable_s);

@@ -1,6 +1,8 @@
-// apple run [SCENARIO]: the pick-and-place mission (docs/mission.md) on a scenario, the embedded
-// default when none is given. Progress is one log line per phase change; the output folder gets
-// summary.json, scene.png, detection_<n>_depth.png and task_errors.png.
+// apple run [SCENARIO]: the pick-and-place skill (docs/mission.md) on a scenario, the embedded default
+// when none is given. Progress is one log line per phase change. The output folder gets
+// summary.json, the scenario and the effective skill configuration as run (`apple run
+// OUT/scenario.yaml --config OUT/config.yaml` repeats the run), scene.png, detection_<n>_depth.png,
+// task_errors.png and, for every failed attempt, the controller's last stack.
 
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
@@ -10,13 +12,20 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "apple/core/config.hpp"
+#include "apple/core/data_root.hpp"
+#include "apple/core/fields.hpp"
 #include "apple/core/log.hpp"
+#include "apple/core/statistics.hpp"
+#include "apple/executive/skill_loop.hpp"
 #include "apple/hqp/stack_io.hpp"
-#include "apple/mission/sim_runner.hpp"
+#include "apple/runtime/jobs.hpp"
 #include "apple/sim/image_io.hpp"
 #include "apple/sim/scenario.hpp"
+#include "apple/sim/world.hpp"
+#include "apple/skills/pick_place.hpp"
 #include "commands.hpp"
 #include "default_scenario.hpp"
 #include "exit_codes.hpp"
@@ -25,17 +34,31 @@ namespace apple::cli {
 namespace {
 
 struct RunOptions {
-  std::string scenario;  // empty: the embedded default
-  std::string root = APPLE_SOURCE_ROOT;
-  std::string mission_config;  // empty: MissionConfig defaults
+  std::string scenario;      // empty: the embedded default
+  std::string root;          // empty: data_root()
+  std::string skill_config;  // empty: PickPlaceConfig defaults
   std::string out = "apple_run_out";
   double max_sim_s = 120.0;
+  bool threaded_jobs = false;
 };
 
-double percentile(std::vector<double> values, double p) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  return values[static_cast<std::size_t>(p * static_cast<double>(values.size() - 1))];
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot open file");
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+void write_text(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+  if (!out) throw std::runtime_error(path.string() + ": cannot write");
+}
+
+/// Count, median, p99 and max of wall times in ms.
+nlohmann::json timing_summary(const std::vector<double>& ms) {
+  return {{"count", ms.size()}, {"median_ms", percentile(ms, 0.5)}, {"p99_ms", percentile(ms, 0.99)}, {"max_ms", percentile(ms, 1.0)}};
 }
 
 /// Per-level violation over time as polylines on a white RGB canvas (level 0 red, 1 green, 2 blue,
@@ -63,62 +86,72 @@ void write_plot(const std::filesystem::path& path, const std::vector<double>& t,
 
 int run(const RunOptions& options) {
   auto log = make_console_log();
-  const ConfigNode scenario_node = options.scenario.empty()
-                                       ? ConfigNode::parse(default_scenario_yaml(), "<embedded scenarios/default.yaml>")
-                                       : ConfigNode::load_file(options.scenario);
-  const sim::Scenario scenario = sim::load_scenario(scenario_node, options.root);
-  const mission::MissionConfig config = options.mission_config.empty()
-                                            ? mission::MissionConfig{}
-                                            : mission::mission_config_from(ConfigNode::load_file(options.mission_config));
+  const std::filesystem::path root = options.root.empty() ? data_root() : std::filesystem::path(options.root);
+  const bool embedded = options.scenario.empty();
+  const std::string scenario_text = embedded ? std::string(default_scenario_yaml()) : read_text(options.scenario);
+  const sim::Scenario scenario =
+      sim::load_scenario(ConfigNode::parse(scenario_text, embedded ? "<embedded scenarios/default.yaml>" : options.scenario), root);
+  skills::PickPlaceConfig config;
+  if (!options.skill_config.empty()) read_config(ConfigNode::load_file(options.skill_config), config);
   const robot::Model model = robot::Model::from_urdf_file(scenario.urdf);
   sim::World world(scenario);
-  mission::PickPlaceMission mission(model, config);
-  mission::SimRunner runner(world, mission);
+  runtime::JobRunner jobs(options.threaded_jobs ? runtime::JobMode::kThreaded : runtime::JobMode::kDeterministic);
+  skills::PickPlaceSkill skill(model, scenario.catalog, config, jobs);
+  const double steps = config.motion.control_period_s / world.timestep_s();
+  const int steps_per_tick = static_cast<int>(std::lround(steps));
+  if (steps_per_tick < 1 || std::abs(steps - steps_per_tick) > 1e-6) {
+    throw std::invalid_argument(fmt::format("motion.control_period_s {} s is not a whole number of physics steps of {} s",
+                                            config.motion.control_period_s, world.timestep_s()));
+  }
+  executive::SkillLoop loop({.arm = world.arm(), .gripper = world.gripper(), .palm_camera = &world.palm_camera()}, jobs,
+                            [&world, steps_per_tick] {
+                              for (int i = 0; i < steps_per_tick; ++i) world.step();
+                            });
   const std::filesystem::path out = options.out;
   std::filesystem::create_directories(out);
-  log->info("scenario '{}': {} goods; mission of {} picks at {:.0f} Hz; output in {}", scenario.name, scenario.goods.size(),
-            config.picks, 1.0 / config.motion.control_period_s, out.string());
+  write_text(out / "scenario.yaml", scenario_text);
+  write_text(out / "config.yaml", write_config(config, "apple run: the effective PickPlaceConfig (docs/mission.md)"));
+  log->info("scenario '{}': {} goods; {} skill, {} picks at {:.0f} Hz, planning jobs {}; output in {}", scenario.name,
+            scenario.goods.size(), skill.name(), config.picks, 1.0 / config.motion.control_period_s,
+            options.threaded_jobs ? "on a worker thread" : "deterministic", out.string());
 
-  std::vector<double> tick_ms, plot_t;
+  std::vector<double> tick_ms, job_ms, plot_t;
   std::vector<std::vector<double>> plot_levels(4);
   std::vector<std::string> depth_images;
-  mission::MissionInput input;
   const auto wall_start = std::chrono::steady_clock::now();
-  mission::RunStatus status = mission::RunStatus::kTimeLimit;
+  executive::LoopStatus status = executive::LoopStatus::kRunning;
   long ticks = 0;
   std::size_t incidents_seen = 0;
   int failed_stacks = 0;
-  while (world.time_s() < options.max_sim_s) {
-    if (runner.sense(input) != mission::RunStatus::kRunning) { status = mission::RunStatus::kDriverFault; break; }
-    const auto t0 = std::chrono::steady_clock::now();
-    const mission::MissionOutput& output = mission.tick(input);
-    const auto t1 = std::chrono::steady_clock::now();
-    if (output.controller_ticked && !output.detected) tick_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-    if (output.detected) {
+  while (status == executive::LoopStatus::kRunning && world.time_s() < options.max_sim_s) {
+    status = loop.step(skill);
+    tick_ms.push_back(1e3 * loop.timing().tick_s);
+    if (loop.timing().jobs_run > 0) job_ms.push_back(1e3 * loop.timing().jobs_s);
+    if (skill.detected()) {
       const auto path = out / fmt::format("detection_{}_depth.png", depth_images.size());
-      sim::write_png_depth_mm(path, runner.frame().cloud.z, static_cast<int>(runner.frame().cloud.width),
-                              static_cast<int>(runner.frame().cloud.height));
+      const PointCloud& cloud = loop.frame().cloud;
+      sim::write_png_depth_mm(path, cloud.z, static_cast<int>(cloud.width), static_cast<int>(cloud.height));
       depth_images.push_back(path.string());
     }
-    if (output.phase_changed) log->info("{:7.2f} s  {:<9} {}", input.now_s, mission::to_string(mission.phase()), mission.event());
-    for (; incidents_seen < mission.incidents().size(); ++incidents_seen) {
-      if (mission.incidents()[incidents_seen].skipped) continue;
+    if (loop.output().phase_changed) log->info("{:7.2f} s  {:<9} {}", loop.input().now_s, skill.phase_name(), skill.event());
+    for (; incidents_seen < skill.incidents().size(); ++incidents_seen) {
+      if (skill.incidents()[incidents_seen].skipped) continue;
       const auto path = out / fmt::format("failed_attempt_{}_stack.json", ++failed_stacks);
-      hqp::write_stack_file(path.string(), mission.failed_attempt_stack());
+      hqp::write_stack_file(path.string(), skill.failed_attempt_stack());
       log->info("          the controller's last stack before the failure: {} (apple hqp solve FILE)", path.string());
     }
     if (ticks++ % 10 == 0) {
-      plot_t.push_back(input.now_s);
-      for (std::size_t level = 0; level < plot_levels.size(); ++level) {
-        const auto& v = mission.level_violation();
-        plot_levels[level].push_back(level < v.size() ? v[level] : 0.0);
-      }
+      plot_t.push_back(loop.input().now_s);
+      const auto& v = skill.level_violation();
+      for (std::size_t level = 0; level < plot_levels.size(); ++level) plot_levels[level].push_back(level < v.size() ? v[level] : 0.0);
     }
-    if (mission.phase() == mission::Phase::kDone) { status = mission::RunStatus::kDone; break; }
-    if (runner.act(output) != mission::RunStatus::kRunning) { status = mission::RunStatus::kDriverFault; break; }
   }
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  if (status == mission::RunStatus::kDriverFault) log->error("driver fault: {}", runner.error());
+  if (jobs.mode() == runtime::JobMode::kThreaded) {
+    for (const runtime::JobTiming& t : jobs.timings()) job_ms.push_back(1e3 * t.wall_s);
+  }
+  if (status == executive::LoopStatus::kDriverFault) log->error("driver fault: {}", loop.error());
+  const char* run_status = status == executive::LoopStatus::kRunning ? "time_limit" : executive::to_string(status);
 
   const auto rgb = world.render_scene_rgb(1280, 960);
   sim::write_png_rgb(out / "scene.png", rgb, 1280, 960);
@@ -126,58 +159,69 @@ int run(const RunOptions& options) {
 
   nlohmann::json summary;
   summary["scenario"] = scenario.name;
-  summary["status"] = mission::to_string(status);
-  summary["done_reason"] = mission::to_string(mission.done_reason());
+  summary["status"] = run_status;
+  summary["done_reason"] = skills::to_string(skill.done_reason());
   summary["sim_time_s"] = world.time_s();
   summary["wall_time_s"] = wall_s;
   summary["real_time_factor"] = world.time_s() / wall_s;
   auto& picks = summary["picks"] = nlohmann::json::array();
-  for (const auto& p : mission.picks()) {
+  for (const auto& p : skill.picks()) {
     picks.push_back({{"cycle_s", p.end_s - p.start_s}, {"grasp_s", p.grasp_duration_s}, {"attempts", p.attempts},
                      {"enveloping", p.enveloping}, {"palm", p.upside_down ? "upside_down" : "upright"},
                      {"object", {p.object_in_base.x(), p.object_in_base.y(), p.object_in_base.z()}},
                      {"slot", {p.slot_in_base.x(), p.slot_in_base.y(), p.slot_in_base.z()}}});
   }
   auto& incidents = summary["incidents"] = nlohmann::json::array();
-  for (const auto& i : mission.incidents()) {
-    incidents.push_back({{"reason", mission::to_string(i.reason)}, {"text", i.text}, {"time_s", i.time_s}, {"skipped", i.skipped},
+  for (const auto& i : skill.incidents()) {
+    incidents.push_back({{"reason", skills::to_string(i.reason)}, {"text", i.text}, {"time_s", i.time_s}, {"skipped", i.skipped},
                          {"object", {i.object_in_base.x(), i.object_in_base.y(), i.object_in_base.z()}}});
   }
-  summary["hqp_tick_ms"] = {{"ticks", tick_ms.size()}, {"median", percentile(tick_ms, 0.5)}, {"p90", percentile(tick_ms, 0.9)},
-                            {"max", percentile(tick_ms, 1.0)}};
+  summary["control_tick"] = timing_summary(tick_ms);
+  summary["control_tick"]["note"] = "wall time of the skill's tick alone; planning jobs excluded (planning_jobs)";
+  summary["planning_jobs"] = timing_summary(job_ms);
+  summary["planning_jobs"]["mode"] = options.threaded_jobs ? "threaded" : "deterministic";
   summary["depth_images"] = depth_images;
   summary["scene_image"] = (out / "scene.png").string();
   summary["task_error_plot"] = (out / "task_errors.png").string();
   summary["task_error_plot_legend"] =
       "x: simulated time from 0 to the end; y: 2-norm of each priority level's violation, linear, scaled to the "
       "largest value; level 0 (safety) red, 1 (the phase's goal) green, 2 blue, 3 (posture) grey";
-  std::ofstream(out / "summary.json") << summary.dump(2) << "\n";
+  summary["scenario_file"] = (out / "scenario.yaml").string();
+  summary["config_file"] = (out / "config.yaml").string();
+  write_text(out / "summary.json", summary.dump(2) + "\n");
 
-  log->info("done ({}): {} picks in {:.1f} s simulated, {:.1f} s wall ({:.2f}x real time)", mission::to_string(mission.done_reason()),
-            mission.picks().size(), world.time_s(), wall_s, world.time_s() / wall_s);
-  for (const auto& p : mission.picks()) {
+  log->info("done ({}): {} picks in {:.1f} s simulated, {:.1f} s wall ({:.2f}x real time)", skills::to_string(skill.done_reason()),
+            skill.picks().size(), world.time_s(), wall_s, world.time_s() / wall_s);
+  for (const auto& p : skill.picks()) {
     log->info("  pick: cycle {:.2f} s, grasp {:.2f} s ({}, palm {}), attempts {}, slot ({:.2f}, {:.2f})", p.end_s - p.start_s,
               p.grasp_duration_s, p.enveloping ? "enveloping" : "pinch", p.upside_down ? "upside down" : "upright", p.attempts,
               p.slot_in_base.x(), p.slot_in_base.y());
   }
-  for (const auto& i : mission.incidents()) log->info("  {}: {} ({})", i.skipped ? "skipped" : "failed", mission::to_string(i.reason), i.text);
-  log->info("  HQP tick (wall): median {:.3f} ms, p90 {:.3f} ms, max {:.3f} ms over {} ticks", percentile(tick_ms, 0.5),
-            percentile(tick_ms, 0.9), percentile(tick_ms, 1.0), tick_ms.size());
-  log->info("  wrote {}", (out / "summary.json").string());
-  if (status == mission::RunStatus::kDriverFault) return kExitError;
-  return static_cast<int>(mission.picks().size()) >= config.picks ? kExitOk : kExitNotFound;
+  for (const auto& i : skill.incidents()) log->info("  {}: {} ({})", i.skipped ? "skipped" : "failed", skills::to_string(i.reason), i.text);
+  log->info("  control tick (wall, jobs excluded): median {:.3f} ms, p99 {:.3f} ms, max {:.3f} ms over {} ticks", percentile(tick_ms, 0.5),
+            percentile(tick_ms, 0.99), percentile(tick_ms, 1.0), tick_ms.size());
+  log->info("  planning jobs ({}): median {:.1f} ms, max {:.1f} ms over {} jobs", options.threaded_jobs ? "worker thread" : "deterministic",
+            percentile(job_ms, 0.5), percentile(job_ms, 1.0), job_ms.size());
+  log->info("  wrote {} (repeat with: apple run {} --config {})", (out / "summary.json").string(), (out / "scenario.yaml").string(),
+            (out / "config.yaml").string());
+  if (status == executive::LoopStatus::kDriverFault) return kExitError;
+  return static_cast<int>(skill.picks().size()) >= config.picks ? kExitOk : kExitNotFound;
 }
 
 }  // namespace
 
 void add_run_command(CLI::App& app, int& exit_code) {
   auto options = std::make_shared<RunOptions>();
-  auto* run_command = app.add_subcommand("run", "Run the pick-and-place mission on a scenario (default: the embedded one)");
+  auto* run_command = app.add_subcommand("run", "Run the pick-and-place skill on a scenario (default: the embedded one)");
   run_command->add_option("scenario", options->scenario, "Scenario YAML file")->check(CLI::ExistingFile);
-  run_command->add_option("--root", options->root, "Folder that holds models/ and scenarios/")->check(CLI::ExistingDirectory);
-  run_command->add_option("--config", options->mission_config, "MissionConfig YAML (docs/mission.md)")->check(CLI::ExistingFile);
+  run_command->add_option("--root", options->root, "Folder that holds models/ and scenarios/ (default: found, see data_root)")
+      ->check(CLI::ExistingDirectory);
+  run_command->add_option("--config", options->skill_config, "PickPlaceConfig YAML (docs/mission.md; apple_run_out/config.yaml is one)")
+      ->check(CLI::ExistingFile);
   run_command->add_option("--out", options->out, "Output folder (created)");
   run_command->add_option("--max-sim-seconds", options->max_sim_s, "Simulated time limit, s");
+  run_command->add_flag("--threaded-jobs", options->threaded_jobs,
+                        "Run planning on a worker thread as on the robot (the arm then waits in simulated time while it runs)");
   run_command->callback([options, &exit_code] { exit_code = run(*options); });
 }
 

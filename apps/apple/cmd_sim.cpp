@@ -9,6 +9,7 @@
 #include <filesystem>
 
 #include "apple/core/config.hpp"
+#include "apple/core/data_root.hpp"
 #include "apple/core/log.hpp"
 #include "apple/perception/pcd_io.hpp"
 #include "apple/sim/image_io.hpp"
@@ -22,7 +23,7 @@ namespace {
 
 struct SimOptions {
   std::string scenario;  // empty: the embedded default
-  std::string root = APPLE_SOURCE_ROOT;
+  std::string root;  // empty: data_root()
   double seconds = 1.0;
   std::string out = "sim_out";
 };
@@ -32,7 +33,7 @@ int run_sim(const SimOptions& options) {
   const ConfigNode node = options.scenario.empty()
                               ? ConfigNode::parse(default_scenario_yaml(), "<embedded scenarios/default.yaml>")
                               : ConfigNode::load_file(options.scenario);
-  const sim::Scenario scenario = sim::load_scenario(node, options.root);
+  const sim::Scenario scenario = sim::load_scenario(node, options.root.empty() ? data_root() : std::filesystem::path(options.root));
   sim::World world(scenario);
   const auto start = std::chrono::steady_clock::now();
   world.step_for(options.seconds);
@@ -42,8 +43,8 @@ int run_sim(const SimOptions& options) {
 
   const std::filesystem::path out(options.out);
   std::filesystem::create_directories(out);
-  perception::DepthFrame frame;
-  if (world.palm_camera().capture(frame) != perception::DepthCameraStatus::kOk) {
+  interfaces::DepthFrame frame;
+  if (world.palm_camera().capture(frame) != interfaces::DepthCameraStatus::kOk) {
     log->error("the palm camera failed to render");
     return kExitError;
   }
@@ -57,7 +58,7 @@ int run_sim(const SimOptions& options) {
   sim::write_png_rgb(scene_path, world.render_scene_rgb(kSceneWidth, kSceneHeight), kSceneWidth, kSceneHeight);
   const Eigen::Vector3d p = frame.T_base_camera.translation();
   fmt::print("palm cloud  {} ({} finite points, camera at ({:.3f}, {:.3f}, {:.3f}) m in truck_base)\n",
-             cloud_path.string(), perception::count_finite(frame.cloud), p.x(), p.y(), p.z());
+             cloud_path.string(), count_finite(frame.cloud), p.x(), p.y(), p.z());
   fmt::print("palm depth  {} (16-bit, mm)\n", depth_path.string());
   fmt::print("scene       {}\n", scene_path.string());
   return kExitOk;

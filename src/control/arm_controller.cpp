@@ -9,7 +9,7 @@ namespace apple::control {
 ArmController::ArmController(const robot::Model& model, ArmControllerConfig config)
     : model_(model), config_(config), data_(model) {
   if (!(config_.period > 0.0)) throw std::invalid_argument("ArmController: period must be positive");
-  result_.qdot = robot::JointVector::Zero(model_.dof());
+  result_.qdot = JointVector::Zero(model_.dof());
 }
 
 TaskId ArmController::add(std::unique_ptr<Task> task, int level, TaskDynamics dynamics) {
@@ -54,6 +54,17 @@ void ArmController::set_dynamics(TaskId id, TaskDynamics dynamics) { entry(id).d
 void ArmController::clear() {
   entries_.clear();
   layout_dirty_ = true;
+}
+
+void ArmController::load(TaskStack stack) {
+  clear();
+  for (StackEntry& e : std::move(stack).release()) {
+    if (e.task) {
+      add(std::move(e.task), e.level, e.dynamics);
+    } else {
+      add(std::move(e.bounds), e.level);
+    }
+  }
 }
 
 std::string ArmController::name(TaskId id) const {
@@ -103,7 +114,7 @@ void ArmController::lay_out() {
   layout_dirty_ = false;
 }
 
-const ArmTickResult& ArmController::tick(const robot::JointVector& q) {
+const ArmTickResult& ArmController::tick(const JointVector& q) {
   if (layout_dirty_) lay_out();
   robot::forward_kinematics(model_, q, data_);
   const TaskContext context{model_, data_, q};

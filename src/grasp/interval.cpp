@@ -164,16 +164,15 @@ Membership check(const Interval& interval, const Palm& palm, const Eigen::Isomet
 namespace {
 
 struct TaskAdder {
-  control::ArmController& controller;
   const Palm& palm;
   int level;
   const control::TaskDynamics& dynamics;
   const Aim& aim;
-  std::vector<control::TaskId> ids;
+  control::TaskStack stack;
 
   template <typename TaskType, typename... Args>
   void add(Args&&... args) {
-    ids.push_back(controller.add(std::make_unique<TaskType>(std::forward<Args>(args)...), level, dynamics));
+    stack.add(std::make_unique<TaskType>(std::forward<Args>(args)...), level, dynamics);
   }
   [[nodiscard]] LinkPoint origin() const { return {palm.link, Eigen::Vector3d::Zero()}; }
   [[nodiscard]] LinkAxis approach() const { return {palm.link, palm.approach_axis}; }
@@ -230,11 +229,11 @@ struct TaskAdder {
 
 }  // namespace
 
-std::vector<control::TaskId> add_tasks(control::ArmController& controller, const Interval& interval, const Palm& palm,
-                                       int level, const control::TaskDynamics& dynamics, const Aim& aim) {
-  TaskAdder adder{controller, palm, level, dynamics, aim, {}};
+control::TaskStack interval_tasks(const Interval& interval, const Palm& palm, int level, const control::TaskDynamics& dynamics,
+                                  const Aim& aim) {
+  TaskAdder adder{palm, level, dynamics, aim, {}};
   std::visit(adder, interval);
-  return adder.ids;
+  return std::move(adder.stack);
 }
 
 }  // namespace apple::grasp

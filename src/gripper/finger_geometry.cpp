@@ -15,7 +15,7 @@ double segment_distance(const Eigen::Vector2d& a, const Eigen::Vector2d& u, doub
 
 }  // namespace
 
-double pad_contact_angle(const FingerGeometry& finger, double radius_m, double axis_x_m) {
+double pad_contact_angle(const catalog::FingerGeometry& finger, double radius_m, double axis_x_m) {
   // a cos θ + b sin θ = c with a = axis_x - pivot_x, b = pivot_y: θ = φ + acos(c / R), φ = atan2(b, a).
   const double a = axis_x_m - finger.pivot_x_m;
   const double b = finger.pivot_y_m;
@@ -31,14 +31,14 @@ double pad_contact_angle(const FingerGeometry& finger, double radius_m, double a
   return theta;
 }
 
-double held_axis_x(const FingerGeometry& finger, double radius_m, double theta_rad, double compression_m) {
+double held_axis_x(const catalog::FingerGeometry& finger, double radius_m, double theta_rad, double compression_m) {
   const double front = finger.palm_front_m + radius_m;
   const double c = std::cos(theta_rad);
   if (c < 1e-3) return front;
   return std::max(front, finger.pivot_x_m + (radius_m + finger.pad_offset_m - compression_m - finger.pivot_y_m * std::sin(theta_rad)) / c);
 }
 
-double closing_sweep_clearance(const FingerGeometry& finger, double closed_rad, const Eigen::Vector2d& p_palm, double radius_m) {
+double closing_sweep_clearance(const catalog::FingerGeometry& finger, double closed_rad, const Eigen::Vector2d& p_palm, double radius_m) {
   // 0.01 rad steps: at the 0.15 m fingertip the sweep moves 1.5 mm between samples.
   constexpr double kStep = 0.01;
   double clearance = std::numeric_limits<double>::infinity();

@@ -13,14 +13,16 @@ void require(bool ok, const char* what) {
   if (!ok) throw std::invalid_argument(std::string("GraspExecutorConfig: ") + what);
 }
 
-bool finite(const GripperState& s) {
+bool finite(const interfaces::GripperState& s) {
   bool ok = std::isfinite(s.opening_rad) && std::isfinite(s.opening_current_mA) && std::isfinite(s.stamp_s);
   for (double v : s.distal_rad) ok = ok && std::isfinite(v);
   for (double v : s.belt_position_mm) ok = ok && std::isfinite(v);
   return ok;
 }
 
-GripperCommand relaxed() { return {.mode = OpeningMode::kCurrent, .opening_current_mA = 0.0, .opening_rad = 0.0, .belt_velocity_mm_s = {}}; }
+interfaces::GripperCommand relaxed() {
+  return {.mode = interfaces::OpeningMode::kCurrent, .opening_current_mA = 0.0, .opening_rad = 0.0, .belt_velocity_mm_s = {}};
+}
 
 }  // namespace
 
@@ -74,13 +76,13 @@ void GraspExecutor::fail(GraspFailure failure) {
   out_.command = relaxed();  // the safe state: no closing torque, belts stopped
 }
 
-double GraspExecutor::mean_belt_position(const GripperState& state) const {
+double GraspExecutor::mean_belt_position(const interfaces::GripperState& state) const {
   double sum = 0.0;
   for (double p : state.belt_position_mm) sum += p;
-  return sum / kBeltCount;
+  return sum / interfaces::kBeltCount;
 }
 
-void GraspExecutor::enter(GraspPhase phase, double now_s, const GripperState& state) {
+void GraspExecutor::enter(GraspPhase phase, double now_s, const interfaces::GripperState& state) {
   out_.phase = phase;
   phase_start_s_ = now_s;
   if (phase == GraspPhase::kClosing) {
@@ -100,7 +102,7 @@ void GraspExecutor::enter(GraspPhase phase, double now_s, const GripperState& st
   }
 }
 
-bool GraspExecutor::angle_stalled(double now_s, const GripperState& state) {
+bool GraspExecutor::angle_stalled(double now_s, const interfaces::GripperState& state) {
   if (now_s - stall_sample_s_ < config_.stall_period_s) return false;
   quiet_samples_ = std::abs(state.opening_rad - stall_sample_rad_) < config_.stall_delta_rad ? quiet_samples_ + 1 : 0;
   stall_sample_s_ = now_s;
@@ -108,7 +110,7 @@ bool GraspExecutor::angle_stalled(double now_s, const GripperState& state) {
   return quiet_samples_ >= config_.stall_samples;
 }
 
-const GraspTick& GraspExecutor::tick(double now_s, const GripperState& state) {
+const GraspTick& GraspExecutor::tick(double now_s, const interfaces::GripperState& state) {
   const auto& c = config_;
   const Request request = std::exchange(request_, Request::kNone);
   const GraspPhase phase = out_.phase;
@@ -133,7 +135,7 @@ const GraspTick& GraspExecutor::tick(double now_s, const GripperState& state) {
   }
 
   const double elapsed = now_s - phase_start_s_;
-  GripperCommand& command = out_.command;
+  interfaces::GripperCommand& command = out_.command;
   switch (out_.phase) {
     case GraspPhase::kIdle:
     case GraspPhase::kFailed:
@@ -142,7 +144,7 @@ const GraspTick& GraspExecutor::tick(double now_s, const GripperState& state) {
 
     case GraspPhase::kOpening:
     case GraspPhase::kReleasing:
-      command = {.mode = OpeningMode::kPosition, .opening_current_mA = c.opening_current_mA, .opening_rad = 0.0,
+      command = {.mode = interfaces::OpeningMode::kPosition, .opening_current_mA = c.opening_current_mA, .opening_rad = 0.0,
                  .belt_velocity_mm_s = {}};
       if (state.opening_rad < c.open_rad) {
         enter(GraspPhase::kIdle, now_s, state);
@@ -152,8 +154,8 @@ const GraspTick& GraspExecutor::tick(double now_s, const GripperState& state) {
       break;
 
     case GraspPhase::kClosing: {
-      command = {.mode = OpeningMode::kPosition, .opening_current_mA = c.closing_current_mA,
-                 .opening_rad = GripperLimits{}.opening_max_rad, .belt_velocity_mm_s = {}};
+      command = {.mode = interfaces::OpeningMode::kPosition, .opening_current_mA = c.closing_current_mA,
+                 .opening_rad = interfaces::GripperLimits{}.opening_max_rad, .belt_velocity_mm_s = {}};
       const bool contact = elapsed >= c.contact_blanking_s && state.opening_current_mA >= c.contact_threshold_mA;
       const bool stalled = angle_stalled(now_s, state);
       if (contact || stalled) {
@@ -178,9 +180,9 @@ const GraspTick& GraspExecutor::tick(double now_s, const GripperState& state) {
         closing_stopped_ = false;
       }
       command = closing_stopped_
-                    ? GripperCommand{.mode = OpeningMode::kPosition, .opening_current_mA = c.stop_closing_threshold_mA,
+                    ? interfaces::GripperCommand{.mode = interfaces::OpeningMode::kPosition, .opening_current_mA = c.stop_closing_threshold_mA,
                                      .opening_rad = held_angle_rad_, .belt_velocity_mm_s = {}}
-                    : GripperCommand{.mode = OpeningMode::kCurrent, .opening_current_mA = c.pull_in_current_mA,
+                    : interfaces::GripperCommand{.mode = interfaces::OpeningMode::kCurrent, .opening_current_mA = c.pull_in_current_mA,
                                      .opening_rad = 0.0, .belt_velocity_mm_s = {}};
       command.belt_velocity_mm_s.fill(c.belt_speed_mm_s);
 
@@ -200,7 +202,7 @@ const GraspTick& GraspExecutor::tick(double now_s, const GripperState& state) {
         const double deflection = std::max(std::abs(state.distal_rad[0]), std::abs(state.distal_rad[1]));
         if (deflection > c.deflected_rad) {
           enter(GraspPhase::kHolding, now_s, state);
-          command = {.mode = OpeningMode::kCurrent, .opening_current_mA = c.holding_current_mA, .opening_rad = 0.0,
+          command = {.mode = interfaces::OpeningMode::kCurrent, .opening_current_mA = c.holding_current_mA, .opening_rad = 0.0,
                      .belt_velocity_mm_s = {}};
         } else {
           fail(GraspFailure::kNothingInside);
@@ -210,7 +212,7 @@ const GraspTick& GraspExecutor::tick(double now_s, const GripperState& state) {
     }
 
     case GraspPhase::kHolding:
-      command = {.mode = OpeningMode::kCurrent, .opening_current_mA = c.holding_current_mA, .opening_rad = 0.0,
+      command = {.mode = interfaces::OpeningMode::kCurrent, .opening_current_mA = c.holding_current_mA, .opening_rad = 0.0,
                  .belt_velocity_mm_s = {}};
       if (state.opening_rad >= c.nothing_inside_rad) fail(GraspFailure::kSlipped);
       break;

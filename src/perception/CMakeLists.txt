@@ -1,9 +1,8 @@
 apple_add_library(perception
-  SOURCES cloud.cpp lzf.cpp pcd_io.cpp geometry2d.cpp clustering.cpp detector.cpp synthetic.cpp
+  SOURCES lzf.cpp pcd_io.cpp geometry2d.cpp clustering.cpp detector.cpp synthetic.cpp
           evaluation.cpp pallet_detector.cpp pallet_scene.cpp
   DEPS apple::core)
 
-apple_add_test(perception_cloud_test SOURCES test/cloud_test.cpp DEPS apple::perception)
 apple_add_test(perception_pcd_io_test SOURCES test/pcd_io_test.cpp DEPS apple::perception)
 apple_add_test(perception_geometry2d_test SOURCES test/geometry2d_test.cpp DEPS apple::perception)
 apple_add_test(perception_clustering_test SOURCES test/clustering_test.cpp DEPS apple::perception)

@@ -55,12 +55,6 @@ double percentile(std::vector<double>& values, double q) {
   return values[static_cast<std::size_t>(k)];
 }
 
-void check_range(const ConfigNode& node, std::string_view key, double value, double lo, double hi) {
-  if (!(value >= lo && value <= hi)) {
-    node[key].fail(fmt::format("{} is outside [{}, {}]", value, lo, hi));
-  }
-}
-
 }  // namespace
 
 std::string_view to_string(DetectionStatus status) {
@@ -95,60 +89,9 @@ std::string_view to_string(ClusterVerdict verdict) {
 }
 
 DetectorConfig detector_config_from(const ConfigNode& node) {
-  node.expect_only({"h_pallet", "e_pallet", "alpha", "plane_threshold", "ransac_iterations",
-                    "ransac_score_points", "max_plane_attempts", "min_remaining_fraction",
-                    "min_plane_inliers", "seed", "sample_window_px", "crop_min_height", "d_eps", "box_margin",
-                    "cluster", "alpha_axis", "r_max", "r_min", "min_height", "max_circle_rms",
-                    "top_band", "min_wall_points", "elongation", "min_disc_fill", "max_fit_points"});
-  DetectorConfig c;
-  auto integer = [&](std::string_view key, auto& value, int lo, int hi) {
-    const int v = node.get_or<int>(key, static_cast<int>(value));
-    if (node.has(key)) check_range(node, key, v, lo, hi);
-    value = static_cast<std::remove_reference_t<decltype(value)>>(v);
-  };
-  auto checked = [&](std::string_view key, double& value, double lo, double hi) {
-    value = node.get_or<double>(key, value);
-    if (node.has(key)) check_range(node, key, value, lo, hi);
-  };
-  checked("h_pallet", c.h_pallet, -10.0, 10.0);
-  checked("e_pallet", c.e_pallet, 0.0, 10.0);
-  checked("alpha", c.alpha, 0.0, 1.5);
-  checked("plane_threshold", c.plane_threshold, 1e-4, 1.0);
-  integer("ransac_iterations", c.ransac_iterations, 1, 100000);
-  integer("ransac_score_points", c.ransac_score_points, 10, 10000000);
-  integer("max_plane_attempts", c.max_plane_attempts, 1, 100);
-  checked("min_remaining_fraction", c.min_remaining_fraction, 0.0, 1.0);
-  integer("min_plane_inliers", c.min_plane_inliers, 3, 100000000);
-  integer("sample_window_px", c.sample_window_px, 2, 10000);
-  integer("seed", c.seed, 0, std::numeric_limits<int>::max());
-  checked("crop_min_height", c.crop_min_height, 0.0, 10.0);
-  checked("d_eps", c.d_eps, 0.0, 10.0);
-  checked("box_margin", c.box_margin, -1.0, 1.0);
-  checked("alpha_axis", c.alpha_axis, 0.0, 1.5);
-  checked("elongation", c.elongation, 1.0, 1e6);
-  checked("min_disc_fill", c.min_disc_fill, 0.0, 1.0);
-  integer("max_fit_points", c.max_fit_points, 50, 100000000);
-  checked("r_max", c.r_max, 0.0, 10.0);
-  checked("r_min", c.r_min, 0.0, 10.0);
-  checked("min_height", c.min_height, 0.0, 10.0);
-  checked("max_circle_rms", c.max_circle_rms, 0.0, 1.0);
-  checked("top_band", c.top_band, 0.0, 1.0);
-  integer("min_wall_points", c.min_wall_points, 3, 1000000);
-  if (c.crop_min_height >= c.d_eps) node.fail("crop_min_height must be below d_eps");
-  if (auto cluster = node.find("cluster")) {
-    cluster->expect_only({"tolerance", "pixel_window", "min_points", "max_points"});
-    c.cluster.tolerance = cluster->get_or<double>("tolerance", c.cluster.tolerance);
-    if (cluster->has("tolerance")) check_range(*cluster, "tolerance", c.cluster.tolerance, 1e-4, 1.0);
-    c.cluster.pixel_window = cluster->get_or<int>("pixel_window", c.cluster.pixel_window);
-    if (cluster->has("pixel_window")) check_range(*cluster, "pixel_window", c.cluster.pixel_window, 1, 10);
-    const int min_points = cluster->get_or<int>("min_points", static_cast<int>(c.cluster.min_points));
-    const int max_points = cluster->get_or<int>("max_points", static_cast<int>(c.cluster.max_points));
-    if (cluster->has("min_points")) check_range(*cluster, "min_points", min_points, 1, 1e9);
-    if (cluster->has("max_points")) check_range(*cluster, "max_points", max_points, min_points, 1e9);
-    c.cluster.min_points = static_cast<std::size_t>(min_points);
-    c.cluster.max_points = static_cast<std::size_t>(max_points);
-  }
-  return c;
+  DetectorConfig config;
+  read_config(node, config);
+  return config;
 }
 
 std::size_t transform_to_world(const PointCloud& cloud, const Eigen::Isometry3d& T_world_camera,

@@ -10,4 +10,4 @@ apple_add_library(robot_kdl
   PRIVATE_DEPS urdfdom::urdfdom_model)
 
 apple_add_test(robot_model_test SOURCES test/model_test.cpp DEPS apple::robot)
-apple_add_test(robot_kinematics_test SOURCES test/kinematics_test.cpp DEPS apple::robot apple::robot_kdl apple_test_support)
+apple_add_test(robot_kinematics_test SOURCES test/kinematics_test.cpp DEPS apple::robot apple::robot_kdl apple_allocation_counter)

@@ -213,4 +213,17 @@ JointVector Model::velocity_limits() const {
   return q;
 }
 
+std::vector<int> capsules_on_links(const Model& model, const std::vector<std::string>& links) {
+  std::vector<int> indices;
+  for (const std::string& name : links) {
+    const int link = model.link_index(name);
+    const std::size_t before = indices.size();
+    for (std::size_t c = 0; c < model.capsules().size(); ++c) {
+      if (model.capsules()[c].link == link) indices.push_back(static_cast<int>(c));
+    }
+    if (indices.size() == before) throw ModelError(model.name() + ": link '" + name + "' has no collision capsule");
+  }
+  return indices;
+}
+
 }  // namespace apple::robot

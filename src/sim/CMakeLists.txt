@@ -1,28 +1,16 @@
 find_package(PNG REQUIRED)
 find_package(OpenGL REQUIRED COMPONENTS EGL)
 
-# PointCloud comes from the perception library; until that library has its CMake target, the sim
-# builds perception's cloud.cpp into a small static library of its own.
-if(TARGET apple::perception)
-  set(APPLE_SIM_CLOUD apple::perception)
-else()
-  add_library(apple_sim_cloud STATIC "${PROJECT_SOURCE_DIR}/src/perception/cloud.cpp")
-  target_include_directories(apple_sim_cloud PUBLIC "${PROJECT_SOURCE_DIR}/include")
-  target_link_libraries(apple_sim_cloud PUBLIC Eigen3::Eigen)
-  _apple_common(apple_sim_cloud)
-  set(APPLE_SIM_CLOUD apple_sim_cloud)
-endif()
-
 apple_add_library(sim
   SOURCES scenario.cpp mjcf.cpp world.cpp sensors.cpp render.cpp image_io.cpp
-  DEPS apple::core apple::robot ${APPLE_SIM_CLOUD} mujoco::mujoco
+  DEPS apple::core apple::interfaces apple::catalog apple::robot mujoco::mujoco
   PRIVATE_DEPS OpenGL::EGL PNG::PNG fmt::fmt)
 
 apple_add_test(sim_scenario_test SOURCES test/scenario_test.cpp DEPS apple::sim)
 apple_add_test(sim_world_test SOURCES test/world_test.cpp DEPS apple::sim apple::robot)
 apple_add_test(sim_gripper_test SOURCES test/gripper_test.cpp DEPS apple::sim)
 apple_add_test(sim_sensors_test SOURCES test/sensors_test.cpp DEPS apple::sim)
-apple_add_test(sim_driver_contract_test SOURCES test/driver_contract_test.cpp DEPS apple::sim)
+apple_add_test(sim_driver_contract_test SOURCES test/driver_contract_test.cpp DEPS apple::sim apple::testing)
 # Cross-library: the palm cloud through the perception library's detector.
 apple_add_test(sim_detector_cross_test SOURCES test/detector_cross_test.cpp DEPS apple::sim apple::perception)
 if(APPLE_BUILD_TESTS)

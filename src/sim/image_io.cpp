@@ -63,6 +63,6 @@ void write_png_depth_mm(const std::filesystem::path& path, std::span<const float
   write_png(path, width, height, 16, PNG_COLOR_TYPE_GRAY, rows);
 }
 
-std::vector<float> depth_of(const perception::PointCloud& cloud) { return cloud.z; }
+std::vector<float> depth_of(const PointCloud& cloud) { return cloud.z; }
 
 }  // namespace apple::sim

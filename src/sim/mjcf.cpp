@@ -26,9 +26,9 @@ void box(std::string& out, std::string_view klass, const Eigen::Vector3d& centre
 
 // Pallet geoms in the pallet body frame (origin at the floor centre of the footprint): the top deck
 // and three stringers along x, leaving fork pockets.
-void pallet_geoms(std::string& out, PalletType type) {
-  const Eigen::Vector3d size = pallet_size(type);
-  const double deck = 0.022;
+void pallet_geoms(std::string& out, const catalog::PalletGeometry& pallet) {
+  const Eigen::Vector3d size(pallet.length_m, pallet.width_m, pallet.height_m);
+  const double deck = pallet.board_m;
   box(out, "apple_pallet", {0, 0, size.z() - 0.5 * deck}, {0.5 * size.x(), 0.5 * size.y(), 0.5 * deck});
   const double leg = size.z() - deck;
   for (double y : {-0.5 * size.y() + 0.05, 0.0, 0.5 * size.y() - 0.05}) {
@@ -113,27 +113,34 @@ std::string scene_mjcf(const Scenario& s) {
   out += fmt::format("    <body name=\"truck_base\" mocap=\"true\" pos=\"{:.6f} {:.6f} 0\" euler=\"0 0 {:.9f}\">\n",
                      s.truck.x, s.truck.y, s.truck.yaw);
   box(out, "apple_truck", {1.55, 0.0, 0.6}, {0.35, 0.3, 0.6});            // drive unit and battery
-  box(out, "apple_truck", {1.17, 0.0, 0.75}, {0.03, 0.3, 0.75});          // mast / load backrest
-  box(out, "apple_truck", {0.475, 0.12, 0.1075}, {0.675, 0.05, 0.0125});  // forks, top at 0.12 m
-  box(out, "apple_truck", {0.475, -0.12, 0.1075}, {0.675, 0.05, 0.0125});
+  const catalog::TruckGeometry& truck_geometry = s.catalog.truck;
+  box(out, "apple_truck", {truck_geometry.mast_front_x_m + 0.03, 0.0, 0.75}, {0.03, 0.3, 0.75});  // mast / load backrest
+  for (const double side : {1.0, -1.0}) {  // forks, from the backrest backwards
+    box(out, "apple_truck",
+        {truck_geometry.mast_front_x_m - 0.5 * truck_geometry.fork_length_m, side * truck_geometry.fork_center_y_m,
+         truck_geometry.fork_top_z_m - 0.5 * truck_geometry.fork_thickness_m},
+        {0.5 * truck_geometry.fork_length_m, 0.5 * truck_geometry.fork_width_m, 0.5 * truck_geometry.fork_thickness_m});
+  }
   box(out, "apple_truck", {0.114, -0.265, 0.2975}, {0.07, 0.07, 0.2975});  // arm pedestal
   out += "      <include file=\"apple_iiwa14_vf2.xml\"/>\n";
   out += "      <site name=\"lidar\" pos=\"1.7 0 1.9\"/>\n";
   out += "    </body>\n";
 
   if (s.half_pallet_on_forks) {
+    const catalog::PalletGeometry& half = s.catalog.pallet("eur_half");
     const double c = std::cos(s.truck.yaw), sn = std::sin(s.truck.yaw);
-    const double px = 0.75, fork_top = 0.12 - 0.108 + 0.0005;  // deck underside on the forks
+    const double px = s.catalog.truck.load_center_x_m;
+    const double z = s.catalog.deck_top_on_forks(half) - half.height_m;  // the deck's underside on the forks
     out += fmt::format("    <body name=\"half_pallet\" pos=\"{:.6f} {:.6f} {:.6f}\" euler=\"0 0 {:.9f}\">\n      <freejoint/>\n",
-                       s.truck.x + c * px, s.truck.y + sn * px, fork_top, s.truck.yaw);
-    out += "      <inertial pos=\"0 0 0.08\" mass=\"9\" diaginertia=\"0.3 0.5 0.75\"/>\n";
-    pallet_geoms(out, PalletType::kEurHalf);
+                       s.truck.x + c * px, s.truck.y + sn * px, z, s.truck.yaw);
+    out += fmt::format("      <inertial pos=\"0 0 0.08\" mass=\"{}\" diaginertia=\"0.3 0.5 0.75\"/>\n", half.mass_kg);
+    pallet_geoms(out, half);
     out += "    </body>\n";
   }
   for (const PalletSpec& pallet : s.pallets) {
     out += fmt::format("    <body name=\"{}\" pos=\"{:.6f} {:.6f} 0\" euler=\"0 0 {:.9f}\">\n", pallet.name,
                        pallet.pose.x, pallet.pose.y, pallet.pose.yaw);
-    pallet_geoms(out, pallet.type);
+    pallet_geoms(out, pallet.geometry);
     out += "    </body>\n";
   }
   // Goods: the visual cylinder (rendered, ray cast) and a collision model MuJoCo 2.2.2 handles with
@@ -142,13 +149,13 @@ std::string scene_mjcf(const Scenario& s) {
   // is kFootClearance above the foot's bottom, so a standing good touches its support only by the foot.
   constexpr double kFootHalfHeight = 0.004, kFootClearance = 0.001;
   for (const GoodsSpec& g : s.goods) {
-    const GoodsShape& shape = g.shape;
+    const catalog::GoodsGeometry& shape = g.shape;
     const double r = shape.radius_m, h = shape.height_m, m = shape.mass_kg;
     if (!(r > 0.0 && h > 2.0 * r && m > 0.0)) {
       throw std::invalid_argument(fmt::format("scene_mjcf: good '{}' ({}) has radius {} m, height {} m, mass {} kg: expected positive, "
                                               "height above the diameter", g.name, g.where, r, h, m));
     }
-    const char* rgba = g.type == GoodsType::kBottle ? "0.25 0.15 0.05 1" : "0.75 0.78 0.8 1";
+    const char* rgba = shape.name == "bottle" ? "0.25 0.15 0.05 1" : "0.75 0.78 0.8 1";
     out += fmt::format("    <body name=\"{}\" pos=\"{:.6f} {:.6f} {:.6f}\">\n      <freejoint/>\n", g.name,
                        g.p_world_bottom.x(), g.p_world_bottom.y(), g.p_world_bottom.z() + 0.5 * h + 1e-4);
     // Solid cylinder of the good's mass and size.

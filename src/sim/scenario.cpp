@@ -25,52 +25,49 @@ std::filesystem::path read_file_path(const ConfigNode& node, const std::filesyst
   return path;
 }
 
-GoodsType read_goods_type(const ConfigNode& node) {
-  const auto text = node.as<std::string>();
-  if (text == "bottle") return GoodsType::kBottle;
-  if (text == "can") return GoodsType::kCan;
-  node.fail(fmt::format("unknown goods model '{}' (known: bottle, can)", text));
-}
-
-PalletType read_pallet_type(const ConfigNode& node) {
-  const auto text = node.as<std::string>();
-  if (text == "eur") return PalletType::kEur;
-  if (text == "eur_half") return PalletType::kEurHalf;
-  node.fail(fmt::format("unknown pallet model '{}' (known: eur, eur_half)", text));
+/// A catalogue entry named by `node`; the error names the key and the catalogue's types.
+template <class T>
+const T& read_type(const ConfigNode& node, const std::vector<T>& known, std::string_view what) {
+  const auto name = node.as<std::string>();
+  std::string names;
+  for (const T& entry : known) {
+    if (entry.name == name) return entry;
+    names += (names.empty() ? "" : ", ") + entry.name;
+  }
+  node.fail(fmt::format("unknown {} '{}' (the catalogue has: {})", what, name, names));
 }
 
 // Axis-aligned (in the pallet frame) test: is the point p (world, x y) inside the pallet footprint?
 bool inside_footprint(const PalletSpec& pallet, const Eigen::Vector2d& p_world, double margin_m) {
-  const Eigen::Vector3d size = pallet_size(pallet.type);
   const double c = std::cos(pallet.pose.yaw), s = std::sin(pallet.pose.yaw);
   const Eigen::Vector2d d = p_world - Eigen::Vector2d(pallet.pose.x, pallet.pose.y);
   const Eigen::Vector2d p_pallet(c * d.x() + s * d.y(), -s * d.x() + c * d.y());
-  return std::abs(p_pallet.x()) < 0.5 * size.x() + margin_m && std::abs(p_pallet.y()) < 0.5 * size.y() + margin_m;
+  return std::abs(p_pallet.x()) < 0.5 * pallet.geometry.length_m + margin_m && std::abs(p_pallet.y()) < 0.5 * pallet.geometry.width_m + margin_m;
 }
 
 void check_no_overlap(const Scenario& scenario) {
   // Goods against goods: upright cylinders.
   for (std::size_t i = 0; i < scenario.goods.size(); ++i) {
     const GoodsSpec& a = scenario.goods[i];
-    const GoodsShape& sa = a.shape;
+    const catalog::GoodsGeometry& sa = a.shape;
     for (std::size_t j = 0; j < i; ++j) {
       const GoodsSpec& b = scenario.goods[j];
-      const GoodsShape& sb = b.shape;
+      const catalog::GoodsGeometry& sb = b.shape;
       const double horizontal = (a.p_world_bottom - b.p_world_bottom).head<2>().norm();
       const bool vertical = a.p_world_bottom.z() < b.p_world_bottom.z() + sb.height_m &&
                             b.p_world_bottom.z() < a.p_world_bottom.z() + sa.height_m;
       if (vertical && horizontal < sa.radius_m + sb.radius_m - 1e-6) {
         throw ConfigError(fmt::format("{}: {} '{}' is inside {} '{}' ({}): axes {:.3f} m apart, need {:.3f} m",
-                                      a.where, to_string(a.type), a.name, to_string(b.type), b.name, b.where,
+                                      a.where, a.shape.name, a.name, b.shape.name, b.name, b.where,
                                       horizontal, sa.radius_m + sb.radius_m));
       }
     }
     // Goods against pallets: a bottom below a pallet's top inside its footprint.
     for (const PalletSpec& pallet : scenario.pallets) {
-      const double top = pallet_size(pallet.type).z();
+      const double top = pallet.geometry.height_m;
       if (a.p_world_bottom.z() < top - 1e-6 && inside_footprint(pallet, a.p_world_bottom.head<2>(), sa.radius_m)) {
         throw ConfigError(fmt::format("{}: {} '{}' at z {:.3f} m is inside pallet '{}' ({}), whose top is at {:.3f} m",
-                                      a.where, to_string(a.type), a.name, a.p_world_bottom.z(), pallet.name,
+                                      a.where, a.shape.name, a.name, a.p_world_bottom.z(), pallet.name,
                                       pallet.where, top));
       }
     }
@@ -80,7 +77,7 @@ void check_no_overlap(const Scenario& scenario) {
       const PalletSpec& a = scenario.pallets[i];
       const PalletSpec& b = scenario.pallets[j];
       const double distance = std::hypot(a.pose.x - b.pose.x, a.pose.y - b.pose.y);
-      const double reach = 0.5 * (pallet_size(a.type).head<2>().norm() + pallet_size(b.type).head<2>().norm());
+      const double reach = 0.5 * (std::hypot(a.geometry.length_m, a.geometry.width_m) + std::hypot(b.geometry.length_m, b.geometry.width_m));
       if (distance < reach) {
         throw ConfigError(fmt::format("{}: pallet '{}' overlaps pallet '{}' ({}): centres {:.3f} m apart, need {:.3f} m",
                                       a.where, a.name, b.name, b.where, distance, reach));
@@ -90,21 +87,6 @@ void check_no_overlap(const Scenario& scenario) {
 }
 
 }  // namespace
-
-GoodsShape goods_shape(GoodsType type) {
-  switch (type) {
-    case GoodsType::kBottle: return {0.033, 0.250, 0.85};
-    case GoodsType::kCan: return {0.033, 0.168, 0.53};
-  }
-  return {0.033, 0.250, 0.85};
-}
-
-Eigen::Vector3d pallet_size(PalletType type) {
-  return type == PalletType::kEur ? Eigen::Vector3d(1.2, 0.8, 0.144) : Eigen::Vector3d(0.8, 0.6, 0.13);
-}
-
-std::string_view to_string(GoodsType type) { return type == GoodsType::kBottle ? "bottle" : "can"; }
-std::string_view to_string(PalletType type) { return type == PalletType::kEur ? "eur" : "eur_half"; }
 
 Scenario load_scenario(const ConfigNode& node, const std::filesystem::path& root) {
   node.expect_only({"name", "seed", "physics", "robot", "truck", "hall", "pallets", "objects", "palm_camera"});
@@ -122,14 +104,16 @@ Scenario load_scenario(const ConfigNode& node, const std::filesystem::path& root
   }
 
   const ConfigNode robot_node = node["robot"];
-  robot_node.expect_only({"urdf", "mjcf", "mjcf_actuation", "initial_joint_positions", "initial_opening"});
+  robot_node.expect_only({"urdf", "mjcf", "mjcf_actuation", "catalog", "initial_joint_positions", "initial_opening"});
   scenario.urdf = read_file_path(robot_node["urdf"], root);
+  scenario.catalog_file = robot_node.has("catalog") ? read_file_path(robot_node["catalog"], root) : root / "models/apple/catalog.yaml";
+  scenario.catalog = catalog::load_catalog(scenario.catalog_file);
   scenario.mjcf_body = read_file_path(robot_node["mjcf"], root);
   scenario.mjcf_actuation = read_file_path(robot_node["mjcf_actuation"], root);
   const ConfigNode q_node = robot_node["initial_joint_positions"];
-  const auto q0 = read_fixed(q_node, robot::kMaxDof);
-  scenario.initial_q.resize(robot::kMaxDof);
-  for (int j = 0; j < robot::kMaxDof; ++j) scenario.initial_q[j] = q0[static_cast<std::size_t>(j)];
+  const auto q0 = read_fixed(q_node, kArmDof);
+  scenario.initial_q.resize(kArmDof);
+  for (int j = 0; j < kArmDof; ++j) scenario.initial_q[j] = q0[static_cast<std::size_t>(j)];
   scenario.initial_opening_rad = robot_node.get_or<double>("initial_opening", 0.0);
 
   if (auto truck = node.find("truck")) {
@@ -165,20 +149,20 @@ Scenario load_scenario(const ConfigNode& node, const std::filesystem::path& root
     for (std::size_t i = 0; i < pallets->size(); ++i) {
       const ConfigNode p = pallets->at(i);
       p.expect_only({"name", "type", "pose", "goods"});
-      PalletSpec pallet{.name = p.get<std::string>("name"), .type = read_pallet_type(p["type"]),
+      PalletSpec pallet{.name = p.get<std::string>("name"), .geometry = read_type(p["type"], scenario.catalog.pallets, "pallet type"),
                         .pose = read_pose2(p["pose"]), .where = p.where()};
       scenario.pallets.push_back(pallet);
       if (auto goods = p.find("goods")) {
         goods->expect_only({"type", "rows", "columns", "pitch"});
-        const GoodsType type = read_goods_type((*goods)["type"]);
+        const catalog::GoodsGeometry& type = read_type((*goods)["type"], scenario.catalog.goods, "goods type");
         const int rows = goods->get<int>("rows");
         const int columns = goods->get<int>("columns");
         // pitch: one value for both directions, or [along the columns (x), along the rows (y)].
         const ConfigNode pitch_node = (*goods)["pitch"];
         const std::vector<double> pitch =
             pitch_node.is_sequence() ? read_fixed(pitch_node, 2) : std::vector<double>(2, pitch_node.as<double>());
-        const Eigen::Vector3d size = pallet_size(pallet.type);
-        const double r = goods_shape(type).radius_m;
+        const Eigen::Vector3d size(pallet.geometry.length_m, pallet.geometry.width_m, pallet.geometry.height_m);
+        const double r = type.radius_m;
         if (rows < 1 || columns < 1) goods->fail("expected rows and columns >= 1");
         if (std::min(pitch[0], pitch[1]) < 2.0 * r) {
           pitch_node.fail(fmt::format("{} m is less than the diameter {} m: goods inside each other", std::min(pitch[0], pitch[1]), 2.0 * r));
@@ -192,9 +176,8 @@ Scenario load_scenario(const ConfigNode& node, const std::filesystem::path& root
           for (int col = 0; col < columns; ++col) {
             const double px = (col - 0.5 * (columns - 1)) * pitch[0];
             const double py = (row - 0.5 * (rows - 1)) * pitch[1];
-            GoodsSpec spec{.name = fmt::format("{}_{}_{:02d}", pallet.name, to_string(type), row * columns + col),
-                           .type = type,
-                           .shape = goods_shape(type),
+            GoodsSpec spec{.name = fmt::format("{}_{}_{:02d}", pallet.name, type.name, row * columns + col),
+                           .shape = type,
                            .p_world_bottom = {pallet.pose.x + c * px - s * py, pallet.pose.y + s * px + c * py, size.z()},
                            .where = goods->where()};
             scenario.goods.push_back(spec);
@@ -209,14 +192,12 @@ Scenario load_scenario(const ConfigNode& node, const std::filesystem::path& root
       const ConfigNode o = objects->at(i);
       o.expect_only({"name", "type", "position", "radius"});
       const auto p = read_fixed(o["position"], 3);
-      const GoodsType type = read_goods_type(o["type"]);
-      GoodsShape shape = goods_shape(type);
+      catalog::GoodsGeometry shape = read_type(o["type"], scenario.catalog.goods, "goods type");
       if (auto radius = o.find("radius")) {
         shape.radius_m = radius->as<double>();
         if (!(shape.radius_m >= 0.01 && shape.radius_m <= 0.1)) radius->fail(fmt::format("expected 0.01 to 0.1 m, got {}", shape.radius_m));
       }
       scenario.goods.push_back({.name = o.get_or<std::string>("name", fmt::format("object_{}", i)),
-                                .type = type,
                                 .shape = shape,
                                 .p_world_bottom = {p[0], p[1], p[2]},
                                 .where = o.where()});

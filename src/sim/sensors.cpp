@@ -32,18 +32,18 @@ SimPalmCamera::SimPalmCamera(World::Impl& world) : world_(world) {
 // pixels on depth discontinuities (the projector's shadow) and at random; nothing beyond the range.
 // Allocation-free after the first frame: the depth buffer and the per-pixel ray factors are
 // members, the cloud is reused when it has the right shape.
-perception::DepthCameraStatus SimPalmCamera::capture(perception::DepthFrame& frame) {
+interfaces::DepthCameraStatus SimPalmCamera::capture(interfaces::DepthFrame& frame) {
   const std::size_t w = info_.width, h = info_.height;
   try {
     world_.renderer->render(world_.m, world_.d, world_.palm_camera_cam, static_cast<int>(w), static_cast<int>(h),
                             depth_m_, {});
   } catch (const std::runtime_error&) {
-    return perception::DepthCameraStatus::kFailed;
+    return interfaces::DepthCameraStatus::kFailed;
   }
   const DepthNoiseSpec& noise = world_.scenario.palm_camera_noise;
   auto& cloud = frame.cloud;
   if (cloud.width != w || cloud.height != h || cloud.x.size() != w * h || !cloud.organized) {
-    cloud = perception::PointCloud::make_organized(static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h));
+    cloud = PointCloud::make_organized(static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h));
   }
   NoiseRng& rng = world_.rng;
   constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
@@ -85,7 +85,7 @@ perception::DepthCameraStatus SimPalmCamera::capture(perception::DepthFrame& fra
   }
   frame.stamp_s = world_.d->time;
   frame.T_base_camera = world_.T_world_base().inverse() * world_.T_world_site(world_.palm_camera_site);
-  return perception::DepthCameraStatus::kOk;
+  return interfaces::DepthCameraStatus::kOk;
 }
 
 SimLidar::SimLidar(World::Impl& world) : world_(world) {
@@ -109,7 +109,7 @@ SimLidar::SimLidar(World::Impl& world) : world_(world) {
 
 // One mj_ray per beam and azimuth step (MuJoCo 2.2.2 has no mj_multiRay); the truck's own body is
 // excluded. The scan is instantaneous (no motion distortion over the revolution).
-localization::LidarStatus SimLidar::capture(localization::LidarScan& scan) {
+interfaces::LidarStatus SimLidar::capture(interfaces::LidarScan& scan) {
   const mjModel* m = world_.m;
   const mjData* d = world_.d;
   const Eigen::Isometry3d T_world_lidar = world_.T_world_site(world_.lidar_site);
@@ -128,7 +128,7 @@ localization::LidarStatus SimLidar::capture(localization::LidarScan& scan) {
   }
   scan.stamp_s = d->time;
   scan.T_base_lidar = world_.T_world_base().inverse() * T_world_lidar;
-  return localization::LidarStatus::kOk;
+  return interfaces::LidarStatus::kOk;
 }
 
 }  // namespace apple::sim

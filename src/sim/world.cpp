@@ -37,12 +37,12 @@ int require_id(const mjModel* m, mjtObj type, const char* name) {
   return id;
 }
 
-constexpr std::array<const char*, 7> kArmJoints = {"iiwa_joint_1", "iiwa_joint_2", "iiwa_joint_3", "iiwa_joint_4",
+constexpr std::array<const char*, kArmDof> kArmJoints = {"iiwa_joint_1", "iiwa_joint_2", "iiwa_joint_3", "iiwa_joint_4",
                                                   "iiwa_joint_5", "iiwa_joint_6", "iiwa_joint_7"};
-constexpr std::array<const char*, gripper::kBeltCount> kPads = {"vf2_pad_left_proximal", "vf2_pad_left_distal",
+constexpr std::array<const char*, interfaces::kBeltCount> kPads = {"vf2_pad_left_proximal", "vf2_pad_left_distal",
                                                                 "vf2_pad_right_proximal", "vf2_pad_right_distal"};
 
-bool finite(const robot::JointVector& v) { return v.allFinite(); }
+bool finite(const JointVector& v) { return v.allFinite(); }
 
 // Velocity of the point p_world fixed on `body` (MuJoCo's cvel is [ω; v] at the subtree centre of
 // mass of the body's root).
@@ -107,7 +107,7 @@ World::World(const Scenario& scenario, const WorldConfig& config) : impl_(std::m
   w.lower = robot_model.lower_limits();
   w.upper = robot_model.upper_limits();
   w.velocity_limit = robot_model.velocity_limits();
-  for (int j = 0; j < 7; ++j) {
+  for (int j = 0; j < kArmDof; ++j) {
     const int joint = require_id(w.m, mjOBJ_JOINT, kArmJoints[static_cast<std::size_t>(j)]);
     w.arm_qpos[static_cast<std::size_t>(j)] = w.m->jnt_qposadr[joint];
     w.arm_dof[static_cast<std::size_t>(j)] = w.m->jnt_dofadr[joint];
@@ -123,7 +123,7 @@ World::World(const Scenario& scenario, const WorldConfig& config) : impl_(std::m
   }
   w.closing_tendon = require_id(w.m, mjOBJ_TENDON, "vf2_closing");
   w.closing_actuator = require_id(w.m, mjOBJ_ACTUATOR, "vf2_closing");
-  for (std::size_t b = 0; b < gripper::kBeltCount; ++b) {
+  for (std::size_t b = 0; b < interfaces::kBeltCount; ++b) {
     w.pad_geom[b] = require_id(w.m, mjOBJ_GEOM, kPads[b]);
     w.pad_body[b] = w.m->geom_bodyid[w.pad_geom[b]];
     w.bristle_m[b].setZero();
@@ -134,16 +134,16 @@ World::World(const Scenario& scenario, const WorldConfig& config) : impl_(std::m
   w.scene_cam = require_id(w.m, mjOBJ_CAMERA, "scene");
   w.lidar_site = require_id(w.m, mjOBJ_SITE, "lidar");
 
-  for (int j = 0; j < 7; ++j) {
+  for (int j = 0; j < kArmDof; ++j) {
     w.d->qpos[w.arm_qpos[static_cast<std::size_t>(j)]] = scenario.initial_q[j];
   }
   for (std::size_t i = 0; i < 2; ++i) w.d->qpos[w.proximal_qpos[i]] = scenario.initial_opening_rad;
   w.q_ref = scenario.initial_q;
-  w.qd_ref = robot::JointVector::Zero(7);
-  w.arm_command.mode = robot::ArmCommandMode::kPosition;
+  w.qd_ref = JointVector::Zero(kArmDof);
+  w.arm_command.mode = interfaces::ArmCommandMode::kPosition;
   w.arm_command.q = scenario.initial_q;
-  w.arm_command.qd = robot::JointVector::Zero(7);
-  w.gripper_command.mode = gripper::OpeningMode::kPosition;
+  w.arm_command.qd = JointVector::Zero(kArmDof);
+  w.gripper_command.mode = interfaces::OpeningMode::kPosition;
   w.gripper_command.opening_rad = scenario.initial_opening_rad;
   w.gripper_command.opening_current_mA = 300.0;
   w.accel_nv.assign(static_cast<std::size_t>(w.m->nv), 0.0);
@@ -178,13 +178,13 @@ void World::step_for(double seconds) {
 
 double World::time_s() const { return impl_->d->time; }
 double World::timestep_s() const { return impl_->m->opt.timestep; }
-robot::ArmDriver& World::arm() { return impl_->arm_driver; }
-gripper::GripperDriver& World::gripper() { return impl_->gripper_driver; }
-perception::DepthCamera& World::palm_camera() {
+interfaces::ArmDriver& World::arm() { return impl_->arm_driver; }
+interfaces::GripperDriver& World::gripper() { return impl_->gripper_driver; }
+interfaces::DepthCamera& World::palm_camera() {
   if (!impl_->palm_camera) impl_->palm_camera = std::make_unique<SimPalmCamera>(*impl_);
   return *impl_->palm_camera;
 }
-localization::Lidar& World::lidar() {
+interfaces::Lidar& World::lidar() {
   if (!impl_->lidar) impl_->lidar = std::make_unique<SimLidar>(*impl_);
   return *impl_->lidar;
 }
@@ -262,8 +262,8 @@ const mjData* World::data() const { return impl_->d; }
 
 void World::Impl::control_arm() {
   const double dt = m->opt.timestep;
-  if (arm_command.mode == robot::ArmCommandMode::kVelocity) {
-    for (int j = 0; j < 7; ++j) {
+  if (arm_command.mode == interfaces::ArmCommandMode::kVelocity) {
+    for (int j = 0; j < kArmDof; ++j) {
       q_ref[j] += arm_command.qd[j] * dt;
       qd_ref[j] = arm_command.qd[j];
       if (q_ref[j] <= lower[j] || q_ref[j] >= upper[j]) {
@@ -275,13 +275,13 @@ void World::Impl::control_arm() {
   const double wn = config.arm.bandwidth_rad_s;
   const double kp = wn * wn, kd = 2.0 * config.arm.damping_ratio * wn;
   std::fill(accel_nv.begin(), accel_nv.end(), 0.0);
-  for (std::size_t j = 0; j < 7; ++j) {
+  for (std::size_t j = 0; j < static_cast<std::size_t>(kArmDof); ++j) {
     const int dof = arm_dof[j];
     const int jj = static_cast<int>(j);
     accel_nv[static_cast<std::size_t>(dof)] = kp * (q_ref[jj] - d->qpos[arm_qpos[j]]) + kd * (qd_ref[jj] - d->qvel[dof]);
   }
   mj_mulM(m, d, force_nv.data(), accel_nv.data());
-  for (std::size_t j = 0; j < 7; ++j) {
+  for (std::size_t j = 0; j < static_cast<std::size_t>(kArmDof); ++j) {
     const int dof = arm_dof[j];
     const int actuator = arm_actuator[j];
     // Bias (Coriolis, gravity) and the joint damping the drives compensate.
@@ -302,7 +302,7 @@ void World::Impl::control_gripper() {
   const double opening = 0.5 * (d->qpos[proximal_qpos[0]] + d->qpos[proximal_qpos[1]]);
   const double opening_rate = 0.5 * (d->qvel[proximal_dof[0]] + d->qvel[proximal_dof[1]]);
   double current_mA = 0.0;  // signed: positive closes
-  if (gripper_command.mode == gripper::OpeningMode::kCurrent) {
+  if (gripper_command.mode == interfaces::OpeningMode::kCurrent) {
     current_mA = gripper_command.opening_current_mA;
   } else {
     current_mA = g.position_kp_mA_per_rad * (gripper_command.opening_rad - opening) - g.position_kd_mA_s_per_rad * opening_rate;
@@ -316,7 +316,7 @@ void World::Impl::control_gripper() {
   // Belts: stick-slip bristle force between the pad's belt surface and the touching object.
   mju_zero(d->xfrc_applied, 6 * m->nbody);
   const double belt_max_N = g.belt_force_per_mA * (500.0 - g.belt_friction_mA);
-  for (std::size_t b = 0; b < gripper::kBeltCount; ++b) {
+  for (std::size_t b = 0; b < interfaces::kBeltCount; ++b) {
     const double v_cmd = 1e-3 * gripper_command.belt_velocity_mm_s[b];
     const PadContact& contact = pad_contact[b];
     if (contact.object_body < 0 || contact.normal_force_N <= 0.0) {
@@ -363,12 +363,12 @@ void World::Impl::control_gripper() {
 
 void World::Impl::update_pad_contacts() {
   for (auto& c : pad_contact) c = PadContact{};
-  std::array<Eigen::Vector3d, gripper::kBeltCount> weighted_p{}, weighted_n{};
+  std::array<Eigen::Vector3d, interfaces::kBeltCount> weighted_p{}, weighted_n{};
   for (auto& v : weighted_p) v.setZero();
   for (auto& v : weighted_n) v.setZero();
   for (int i = 0; i < d->ncon; ++i) {
     const mjContact& con = d->contact[i];
-    for (std::size_t b = 0; b < gripper::kBeltCount; ++b) {
+    for (std::size_t b = 0; b < interfaces::kBeltCount; ++b) {
       const bool first = con.geom1 == pad_geom[b];
       if (!first && con.geom2 != pad_geom[b]) continue;
       const int other = m->geom_bodyid[first ? con.geom2 : con.geom1];
@@ -385,7 +385,7 @@ void World::Impl::update_pad_contacts() {
       weighted_n[b] += force[0] * (first ? normal : -normal);
     }
   }
-  for (std::size_t b = 0; b < gripper::kBeltCount; ++b) {
+  for (std::size_t b = 0; b < interfaces::kBeltCount; ++b) {
     PadContact& pc = pad_contact[b];
     if (pc.normal_force_N <= 0.0) continue;
     pc.p_world = weighted_p[b] / pc.normal_force_N;
@@ -544,71 +544,71 @@ void World::Impl::update_sleep() {
 // Drivers.
 
 double SimArmDriver::period_s() const { return world_.m->opt.timestep; }
-robot::JointVector SimArmDriver::lower_limits() const { return world_.lower; }
-robot::JointVector SimArmDriver::upper_limits() const { return world_.upper; }
-robot::JointVector SimArmDriver::velocity_limits() const { return world_.velocity_limit; }
+JointVector SimArmDriver::lower_limits() const { return world_.lower; }
+JointVector SimArmDriver::upper_limits() const { return world_.upper; }
+JointVector SimArmDriver::velocity_limits() const { return world_.velocity_limit; }
 
-robot::ArmStatus SimArmDriver::command(const robot::ArmCommand& command) {
-  if (command.mode == robot::ArmCommandMode::kPosition) {
-    if (command.q.size() != 7) return robot::ArmStatus::kWrongSize;
-    if (!finite(command.q)) return robot::ArmStatus::kNotFinite;
-    for (int j = 0; j < 7; ++j) {
-      if (command.q[j] < world_.lower[j] || command.q[j] > world_.upper[j]) return robot::ArmStatus::kPositionLimit;
+interfaces::ArmStatus SimArmDriver::command(const interfaces::ArmCommand& command) {
+  if (command.mode == interfaces::ArmCommandMode::kPosition) {
+    if (command.q.size() != kArmDof) return interfaces::ArmStatus::kWrongSize;
+    if (!finite(command.q)) return interfaces::ArmStatus::kNotFinite;
+    for (int j = 0; j < kArmDof; ++j) {
+      if (command.q[j] < world_.lower[j] || command.q[j] > world_.upper[j]) return interfaces::ArmStatus::kPositionLimit;
     }
     // Reference velocity: the commanded positions' rate since the last command, within the limits.
     const double now = world_.d->time;
     const double elapsed = now - world_.arm_command_time_s;
-    if (world_.arm_command.mode == robot::ArmCommandMode::kPosition && elapsed > 0.5 * world_.m->opt.timestep &&
+    if (world_.arm_command.mode == interfaces::ArmCommandMode::kPosition && elapsed > 0.5 * world_.m->opt.timestep &&
         elapsed < 0.1) {
       world_.qd_ref = ((command.q - world_.arm_command.q) / elapsed).cwiseMax(-world_.velocity_limit).cwiseMin(world_.velocity_limit);
     } else {
       world_.qd_ref.setZero();
     }
     world_.q_ref = command.q;
-    world_.arm_command.mode = robot::ArmCommandMode::kPosition;
+    world_.arm_command.mode = interfaces::ArmCommandMode::kPosition;
     world_.arm_command.q = command.q;
     world_.arm_command_time_s = now;
-    return robot::ArmStatus::kOk;
+    return interfaces::ArmStatus::kOk;
   }
-  if (command.qd.size() != 7) return robot::ArmStatus::kWrongSize;
-  if (!finite(command.qd)) return robot::ArmStatus::kNotFinite;
-  for (int j = 0; j < 7; ++j) {
-    if (std::abs(command.qd[j]) > world_.velocity_limit[j] * (1.0 + 1e-9)) return robot::ArmStatus::kVelocityLimit;
+  if (command.qd.size() != kArmDof) return interfaces::ArmStatus::kWrongSize;
+  if (!finite(command.qd)) return interfaces::ArmStatus::kNotFinite;
+  for (int j = 0; j < kArmDof; ++j) {
+    if (std::abs(command.qd[j]) > world_.velocity_limit[j] * (1.0 + 1e-9)) return interfaces::ArmStatus::kVelocityLimit;
   }
   // Integration starts from the reference in force (the last position command or velocity target).
-  world_.arm_command.mode = robot::ArmCommandMode::kVelocity;
+  world_.arm_command.mode = interfaces::ArmCommandMode::kVelocity;
   world_.arm_command.qd = command.qd;
   world_.arm_command_time_s = world_.d->time;
-  return robot::ArmStatus::kOk;
+  return interfaces::ArmStatus::kOk;
 }
 
-robot::ArmStatus SimArmDriver::read(robot::ArmState& state) {
+interfaces::ArmStatus SimArmDriver::read(interfaces::ArmState& state) {
   state.stamp_s = world_.d->time;
-  state.q.resize(7);
-  state.qd.resize(7);
-  state.tau.resize(7);
-  for (std::size_t j = 0; j < 7; ++j) {
+  state.q.resize(kArmDof);
+  state.qd.resize(kArmDof);
+  state.tau.resize(kArmDof);
+  for (std::size_t j = 0; j < static_cast<std::size_t>(kArmDof); ++j) {
     const int jj = static_cast<int>(j);
     state.q[jj] = world_.d->qpos[world_.arm_qpos[j]];
     state.qd[jj] = world_.d->qvel[world_.arm_dof[j]];
     state.tau[jj] = world_.d->actuator_force[world_.arm_actuator[j]];
   }
-  return robot::ArmStatus::kOk;
+  return interfaces::ArmStatus::kOk;
 }
 
-gripper::GripperStatus SimGripperDriver::command(const gripper::GripperCommand& command) {
-  const gripper::GripperLimits caps = limits();
+interfaces::GripperStatus SimGripperDriver::command(const interfaces::GripperCommand& command) {
+  const interfaces::GripperLimits caps = limits();
   bool is_finite = std::isfinite(command.opening_current_mA) && std::isfinite(command.opening_rad);
   for (double v : command.belt_velocity_mm_s) is_finite = is_finite && std::isfinite(v);
-  if (!is_finite) return gripper::GripperStatus::kNotFinite;
+  if (!is_finite) return interfaces::GripperStatus::kNotFinite;
   if (command.opening_current_mA < 0.0 || command.opening_current_mA > caps.opening_current_cap_mA) {
-    return gripper::GripperStatus::kCurrentAboveCap;
+    return interfaces::GripperStatus::kCurrentAboveCap;
   }
   world_.gripper_command = command;
-  return gripper::GripperStatus::kOk;
+  return interfaces::GripperStatus::kOk;
 }
 
-gripper::GripperStatus SimGripperDriver::read(gripper::GripperState& state) {
+interfaces::GripperStatus SimGripperDriver::read(interfaces::GripperState& state) {
   const mjData* d = world_.d;
   state.stamp_s = d->time;
   for (std::size_t i = 0; i < 2; ++i) {
@@ -619,7 +619,7 @@ gripper::GripperStatus SimGripperDriver::read(gripper::GripperState& state) {
   state.opening_current_mA = world_.opening_current_mA;
   state.belt_position_mm = world_.belt_position_mm;
   state.belt_current_mA = world_.belt_current_mA;
-  return gripper::GripperStatus::kOk;
+  return interfaces::GripperStatus::kOk;
 }
 
 }  // namespace apple::sim

@@ -85,54 +85,54 @@ struct Sleeper {
   std::array<mjtNum, 7> qpos_frozen{};
 };
 
-class SimArmDriver final : public robot::ArmDriver {
+class SimArmDriver final : public interfaces::ArmDriver {
  public:
   explicit SimArmDriver(World::Impl& world) : world_(world) {}
-  [[nodiscard]] int dof() const override { return robot::kMaxDof; }
+  [[nodiscard]] int dof() const override { return kArmDof; }
   [[nodiscard]] double period_s() const override;
-  [[nodiscard]] robot::JointVector lower_limits() const override;
-  [[nodiscard]] robot::JointVector upper_limits() const override;
-  [[nodiscard]] robot::JointVector velocity_limits() const override;
-  robot::ArmStatus command(const robot::ArmCommand& command) override;
-  robot::ArmStatus read(robot::ArmState& state) override;
+  [[nodiscard]] JointVector lower_limits() const override;
+  [[nodiscard]] JointVector upper_limits() const override;
+  [[nodiscard]] JointVector velocity_limits() const override;
+  interfaces::ArmStatus command(const interfaces::ArmCommand& command) override;
+  interfaces::ArmStatus read(interfaces::ArmState& state) override;
 
  private:
   World::Impl& world_;
 };
 
-class SimGripperDriver final : public gripper::GripperDriver {
+class SimGripperDriver final : public interfaces::GripperDriver {
  public:
   explicit SimGripperDriver(World::Impl& world) : world_(world) {}
-  [[nodiscard]] gripper::GripperLimits limits() const override { return {}; }
-  gripper::GripperStatus command(const gripper::GripperCommand& command) override;
-  gripper::GripperStatus read(gripper::GripperState& state) override;
+  [[nodiscard]] interfaces::GripperLimits limits() const override { return {}; }
+  interfaces::GripperStatus command(const interfaces::GripperCommand& command) override;
+  interfaces::GripperStatus read(interfaces::GripperState& state) override;
 
  private:
   World::Impl& world_;
 };
 
-class SimPalmCamera final : public perception::DepthCamera {
+class SimPalmCamera final : public interfaces::DepthCamera {
  public:
   explicit SimPalmCamera(World::Impl& world);
-  [[nodiscard]] perception::DepthCameraInfo info() const override { return info_; }
-  perception::DepthCameraStatus capture(perception::DepthFrame& frame) override;
+  [[nodiscard]] interfaces::DepthCameraInfo info() const override { return info_; }
+  interfaces::DepthCameraStatus capture(interfaces::DepthFrame& frame) override;
 
  private:
   World::Impl& world_;
-  perception::DepthCameraInfo info_;
+  interfaces::DepthCameraInfo info_;
   std::vector<float> depth_m_;       // (height x width) rendered depth, m
   std::vector<float> x_per_z_, y_per_z_;  // (width), (height): pixel centre ray x/z and y/z
 };
 
-class SimLidar final : public localization::Lidar {
+class SimLidar final : public interfaces::Lidar {
  public:
   explicit SimLidar(World::Impl& world);
-  [[nodiscard]] localization::LidarInfo info() const override { return info_; }
-  localization::LidarStatus capture(localization::LidarScan& scan) override;
+  [[nodiscard]] interfaces::LidarInfo info() const override { return info_; }
+  interfaces::LidarStatus capture(interfaces::LidarScan& scan) override;
 
  private:
   World::Impl& world_;
-  localization::LidarInfo info_;
+  interfaces::LidarInfo info_;
   std::vector<Eigen::Vector3d> directions_lidar_;  // (beams x azimuth_steps) unit rays in the lidar frame
 };
 
@@ -146,21 +146,21 @@ struct World::Impl {
 
   // Arm.
   std::array<int, 7> arm_qpos{}, arm_dof{}, arm_actuator{};
-  robot::JointVector lower, upper, velocity_limit;
-  robot::ArmCommand arm_command;
+  JointVector lower, upper, velocity_limit;
+  interfaces::ArmCommand arm_command;
   double arm_command_time_s = 0.0;
-  robot::JointVector q_ref, qd_ref;
+  JointVector q_ref, qd_ref;
   std::vector<mjtNum> accel_nv, force_nv;  // (nv) scratch of the computed-torque product
 
   // Gripper.
   std::array<int, 2> proximal_qpos{}, distal_qpos{}, proximal_dof{};
   int closing_tendon = -1, closing_actuator = -1;
-  std::array<int, gripper::kBeltCount> pad_geom{}, pad_body{};
-  gripper::GripperCommand gripper_command;
+  std::array<int, interfaces::kBeltCount> pad_geom{}, pad_body{};
+  interfaces::GripperCommand gripper_command;
   double opening_current_mA = 0.0;
-  std::array<double, gripper::kBeltCount> belt_position_mm{}, belt_current_mA{};
-  std::array<Eigen::Vector3d, gripper::kBeltCount> bristle_m{};  // stick-slip anchor displacement
-  std::array<PadContact, gripper::kBeltCount> pad_contact{};
+  std::array<double, interfaces::kBeltCount> belt_position_mm{}, belt_current_mA{};
+  std::array<Eigen::Vector3d, interfaces::kBeltCount> bristle_m{};  // stick-slip anchor displacement
+  std::array<PadContact, interfaces::kBeltCount> pad_contact{};
 
   // Sleeping.
   std::vector<Sleeper> sleepers;

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "apple/control/task.hpp"
+#include "apple/control/task_stack.hpp"
 #include "apple/hqp/solver.hpp"
 #include "apple/hqp/stack_io.hpp"
 
@@ -35,7 +36,7 @@ enum class TickStatus {
 
 struct ArmTickResult {
   TickStatus status = TickStatus::kOk;
-  robot::JointVector qdot;              // (dof) rad/s to command
+  JointVector qdot;              // (dof) rad/s to command
   std::vector<double> level_violation;  // (levels) 2-norm of each level's violation, as solved
   int iterations = 0;
   TaskId bad_task;                      // with kBadTask
@@ -58,9 +59,11 @@ class ArmController {
     return dynamic_cast<T&>(*entry(id).task);
   }
   void clear();
+  /// Replaces every task with the entries of `stack` (a recipe's value).
+  void load(TaskStack stack);
 
   /// One control tick at joint positions q (dof). Uses and updates `data`'s kinematics.
-  [[nodiscard]] const ArmTickResult& tick(const robot::JointVector& q);
+  [[nodiscard]] const ArmTickResult& tick(const JointVector& q);
 
   /// The stack of the last tick (for `apple hqp solve` dumps and tests).
   [[nodiscard]] const hqp::Stack& stack() const { return stack_; }

@@ -35,7 +35,7 @@ struct TaskDynamics {
 struct TaskContext {
   const robot::Model& model;
   const robot::KinematicsData& data;
-  const robot::JointVector& q;
+  const JointVector& q;
 };
 
 /// Where a task writes its rows; views into the controller's preallocated buffers.

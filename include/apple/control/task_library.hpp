@@ -64,13 +64,13 @@ class FrameOrientation final : public Task {
 /// arm's redundancy towards a comfortable configuration.
 class Posture final : public Task {
  public:
-  explicit Posture(robot::JointVector q_ref) : q_ref_(std::move(q_ref)) {}
+  explicit Posture(JointVector q_ref) : q_ref_(std::move(q_ref)) {}
   [[nodiscard]] int rows() const override { return static_cast<int>(q_ref_.size()); }
   void evaluate(const TaskContext& context, TaskRows& out) const override;
   [[nodiscard]] std::string name() const override { return "posture"; }
 
  private:
-  robot::JointVector q_ref_;
+  JointVector q_ref_;
 };
 
 enum class PlaneRelation {

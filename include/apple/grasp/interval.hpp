@@ -1,8 +1,9 @@
 #pragma once
 // Grasp intervals (section III-B of the paper): instead of one gripper pose, a region of palm poses
 // from which the underactuated Velvet Fingers grasp an object robustly. Each interval is plain data
-// (so it can be checked, logged and drawn) and becomes a handful of control tasks, which leave the
-// arm's redundancy free for obstacle avoidance and posture.
+// (so it can be checked, logged and drawn) and becomes a handful of control tasks, returned as a
+// control::TaskStack value (grasp knows tasks, not the controller), which leave the arm's redundancy
+// free for obstacle avoidance and posture.
 //
 // All geometry is in the controller's root frame (the truck base). The palm frame convention is the
 // gripper's: x is the approach axis, z the vertical axis (see Palm).
@@ -10,12 +11,15 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <cmath>
+#include <numbers>
 #include <optional>
 #include <variant>
 #include <string>
 #include <vector>
 
-#include "apple/control/arm_controller.hpp"
+#include "apple/control/task_stack.hpp"
+#include "apple/core/fields.hpp"
 #include "apple/core/geometry.hpp"
 
 namespace apple::grasp {
@@ -34,6 +38,13 @@ struct Sector {
   double half_angle = 0.5 * 1.5707963267948966;  // rad, in (0, pi/2]
 };
 
+template <typename V>
+void visit_fields(V& v, Sector& s) {
+  v.field("direction", s.direction, "unit, from the object's axis into the allowed side (perpendicular to the axis)",
+          Check{[](const Eigen::Vector3d& d) { return std::abs(d.norm() - 1.0) <= 1e-3; }, "a unit vector (|norm - 1| <= 1e-3)"});
+  v.field("half_angle", s.half_angle, "rad, half width of the sector", Positive{}, Range{0.0, std::numbers::pi / 2});
+}
+
 /// The palm-origin shell of an upright cylinder (the paper's Fig. 2), optionally truncated to a
 /// sector (Fig. 3). Defaults are the APPLE demo's (shared/FACTS.md).
 struct CylinderIntervalConfig {
@@ -44,8 +55,23 @@ struct CylinderIntervalConfig {
   double high_fraction = 0.7;
   double approach_half_angle = 0.05;  // rad: approach axis around the normal from o to the axis
   double vertical_half_angle = 0.05;  // rad: vertical axis around the object axis
-  std::optional<Sector> sector;
+  std::optional<Sector> sector{};     // none: all round (the initializer keeps designated initializers warning-free)
 };
+
+template <typename V>
+void visit_fields(V& v, CylinderIntervalConfig& c) {
+  v.field("sigma_factor", c.sigma_factor, "inner radius = sigma_factor * sqrt(lambda2) + clearance", NonNegative{});
+  v.field("clearance", c.clearance, "m, added to the inner radius", NonNegative{});
+  v.field("shell_width", c.shell_width, "m, outer radius - inner radius", Positive{});
+  v.field("low_fraction", c.low_fraction, "lower bounding plane along the axis, as a fraction of the height", Range{0.0, 1.0});
+  v.field("high_fraction", c.high_fraction, "upper bounding plane along the axis, as a fraction of the height", Range{0.0, 1.0});
+  v.field("approach_half_angle", c.approach_half_angle, "rad, approach axis around the normal from the palm to the axis",
+          Positive{}, Range{0.0, std::numbers::pi});
+  v.field("vertical_half_angle", c.vertical_half_angle, "rad, vertical axis around the object axis", Positive{},
+          Range{0.0, std::numbers::pi});
+  v.field("sector", c.sector, "the side the palm may approach from; null: all round");
+  v.check(c.low_fraction < c.high_fraction, "low_fraction < high_fraction");
+}
 
 struct CylinderInterval {
   Cylinder object;             // base, unit axis (pointing up the object), radius, height
@@ -118,9 +144,14 @@ struct Aim {
   double inside_angle = 0.01;  // rad
 };
 
-/// Adds the interval's tasks to `controller` at `level`, all with `dynamics`; returns their ids so
-/// the caller can remove them once the grasp is done.
-std::vector<control::TaskId> add_tasks(control::ArmController& controller, const Interval& interval, const Palm& palm,
-                                       int level, const control::TaskDynamics& dynamics, const Aim& aim = {});
+template <typename V>
+void visit_fields(V& v, Aim& a) {
+  v.field("inside", a.inside, "m, how far inside its interval the controller aims", NonNegative{});
+  v.field("inside_angle", a.inside_angle, "rad, how far inside its angular limits the controller aims", NonNegative{});
+}
+
+/// The interval's tasks at `level`, all with `dynamics`.
+[[nodiscard]] control::TaskStack interval_tasks(const Interval& interval, const Palm& palm, int level,
+                                                const control::TaskDynamics& dynamics, const Aim& aim = {});
 
 }  // namespace apple::grasp

@@ -6,39 +6,31 @@
 // A finger is a straight line from its pivot P_s = (pivot_x, s·pivot_y), s = ±1, along
 // u_s(θ) = (sin θ, s·cos θ): θ = 0 is fully open (fingers straight out sideways), θ grows as the hand
 // closes. Its pad faces the other finger, `pad_offset` inside the line; its back `back_offset`
-// outside. Until the proximal phalanx touches the object the distal one stays in line with it, so
+// outside (the numbers: catalog::FingerGeometry). Until the proximal phalanx touches the object the distal one stays in line with it, so
 // the closing fingers sweep the fan of these lines from θ = 0 to the contact angle.
 
 #include <Eigen/Core>
 
-namespace apple::gripper {
+#include "apple/catalog/catalog.hpp"
 
-struct FingerGeometry {
-  double pivot_x_m = 0.121;          // pivots in front of the palm origin (shared/FACTS.md)
-  double pivot_y_m = 0.016;          // half the 32 mm between the pivots
-  double finger_length_m = 0.15;     // pivot to fingertip
-  double phalanx_length_m = 0.075;   // proximal phalanx
-  double pad_offset_m = 0.014;       // pad surface inside the finger line (models/apple/apple_iiwa14_vf2.xml)
-  double back_offset_m = 0.008;      // back of the finger outside the line
-  double palm_front_m = 0.12;        // the palm body ends here
-};
+namespace apple::gripper {
 
 /// Opening angle (rad) at which both pads touch an upright cylinder of `radius_m` whose axis crosses
 /// the palm x axis at `axis_x_m`: the pad line at distance radius from the axis,
 /// (axis_x - pivot_x) cos θ + pivot_y sin θ = radius + pad_offset. Returns NaN when the pads never
 /// touch it before the fingers point straight forward (θ = π/2) or the touching point lies beyond
 /// the fingertips.
-[[nodiscard]] double pad_contact_angle(const FingerGeometry& finger, double radius_m, double axis_x_m);
+[[nodiscard]] double pad_contact_angle(const catalog::FingerGeometry& finger, double radius_m, double axis_x_m);
 
 /// The inverse of pad_contact_angle: where on the palm x axis the axis of a cylinder of `radius_m`
 /// held between the pads at opening `theta_rad` lies, with the pads `compression_m` deeper into the
 /// object than rigid geometry says; never behind the palm body (palm_front + radius).
-[[nodiscard]] double held_axis_x(const FingerGeometry& finger, double radius_m, double theta_rad, double compression_m = 0.0);
+[[nodiscard]] double held_axis_x(const catalog::FingerGeometry& finger, double radius_m, double theta_rad, double compression_m = 0.0);
 
 /// Smallest distance (m) between the fingers' bodies (lines thickened by the pad offset on the pad
 /// side, the back offset behind), swept from fully open to `closed_rad`, and a disc of `radius_m` centred at `p_palm`
 /// (palm frame, z ignored). Negative: the fingers pass through the disc.
-[[nodiscard]] double closing_sweep_clearance(const FingerGeometry& finger, double closed_rad, const Eigen::Vector2d& p_palm,
+[[nodiscard]] double closing_sweep_clearance(const catalog::FingerGeometry& finger, double closed_rad, const Eigen::Vector2d& p_palm,
                                              double radius_m);
 
 }  // namespace apple::gripper

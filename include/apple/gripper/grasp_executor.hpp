@@ -14,7 +14,8 @@
 
 #include <cstdint>
 
-#include "apple/gripper/gripper_driver.hpp"
+#include "apple/core/fields.hpp"
+#include "apple/interfaces/gripper_driver.hpp"
 
 namespace apple::gripper {
 
@@ -51,6 +52,48 @@ struct GraspExecutorConfig {
   double opening_timeout_s = 3.0;
 };
 
+/// The cross-field rules are the ones GraspExecutor's constructor enforces, so a configuration that
+/// reads also constructs.
+template <typename V>
+void visit_fields(V& v, GraspExecutorConfig& c) {
+  v.field("closing_current_mA", c.closing_current_mA, "mA, current cap of the closing move", Positive{});
+  v.field("contact_threshold_mA", c.contact_threshold_mA, "mA, LT: fingertip contact (a blocked finger draws the cap)",
+          Positive{});
+  v.field("contact_blanking_s", c.contact_blanking_s, "s, LT is ignored this long after closing starts (inrush)",
+          NonNegative{});
+  v.field("stall_delta_rad", c.stall_delta_rad, "rad, angle change below this over stall_samples samples: stopped",
+          Positive{});
+  v.field("stall_samples", c.stall_samples, "samples of stall_period_s each", AtLeast{1});
+  v.field("stall_period_s", c.stall_period_s, "s, stall sample period", Positive{});
+  v.field("nothing_inside_rad", c.nothing_inside_rad, "rad, closed this far: nothing between the fingers", Positive{});
+  v.field("pull_in_current_mA", c.pull_in_current_mA, "mA, closing current while pulling in", Positive{});
+  v.field("stop_closing_threshold_mA", c.stop_closing_threshold_mA, "mA, MT: above it the closing stops (position held)",
+          Positive{});
+  v.field("resume_closing_threshold_mA", c.resume_closing_threshold_mA, "mA, below it the closing resumes",
+          NonNegative{});
+  v.field("belt_speed_mm_s", c.belt_speed_mm_s, "mm/s, belt speed of the pull-in", Positive{});
+  v.field("max_belt_travel_mm", c.max_belt_travel_mm, "mm, longest pull-in", Positive{});
+  v.field("belt_stall_mm_s", c.belt_stall_mm_s, "mm/s, belts slower than this for stall_period_s: stalled", Positive{});
+  v.field("wrapped_rad", c.wrapped_rad, "rad, both distal phalanges beyond this: enveloping grasp", NonNegative{});
+  v.field("holding_current_mA", c.holding_current_mA, "mA, final holding current", Positive{});
+  v.field("deflected_rad", c.deflected_rad, "rad, success needs a phalanx deflected beyond this", NonNegative{});
+  v.field("protect_threshold_mA", c.protect_threshold_mA, "mA, UT: opening current at or above it fails the grasp",
+          Positive{});
+  v.field("opening_current_mA", c.opening_current_mA, "mA, current cap of the opening (position) moves", Positive{});
+  v.field("open_rad", c.open_rad, "rad, considered open below this", NonNegative{});
+  v.field("closing_timeout_s", c.closing_timeout_s, "s", Positive{});
+  v.field("pull_in_timeout_s", c.pull_in_timeout_s, "s", Positive{});
+  v.field("opening_timeout_s", c.opening_timeout_s, "s", Positive{});
+  v.check(c.contact_threshold_mA < c.stop_closing_threshold_mA, "contact_threshold_mA (LT) < stop_closing_threshold_mA (MT)");
+  v.check(c.stop_closing_threshold_mA < c.protect_threshold_mA, "stop_closing_threshold_mA (MT) < protect_threshold_mA (UT)");
+  v.check(c.resume_closing_threshold_mA < c.stop_closing_threshold_mA,
+          "resume_closing_threshold_mA < stop_closing_threshold_mA (MT)");
+  v.check(c.closing_current_mA < c.protect_threshold_mA && c.pull_in_current_mA < c.protect_threshold_mA &&
+              c.holding_current_mA < c.protect_threshold_mA && c.opening_current_mA < c.protect_threshold_mA,
+          "every commanded current (closing, pull_in, holding, opening) < protect_threshold_mA (UT)");
+  v.check(c.open_rad < c.nothing_inside_rad, "open_rad < nothing_inside_rad");
+}
+
 enum class GraspPhase : std::uint8_t { kIdle, kOpening, kClosing, kPullIn, kHolding, kReleasing, kFailed };
 enum class GraspFailure : std::uint8_t { kNone, kNothingInside, kTimeout, kOverCurrent, kSlipped, kBadState };
 
@@ -58,7 +101,7 @@ enum class GraspFailure : std::uint8_t { kNone, kNothingInside, kTimeout, kOverC
 [[nodiscard]] const char* to_string(GraspFailure failure);
 
 struct GraspTick {
-  GripperCommand command;
+  interfaces::GripperCommand command;
   GraspPhase phase = GraspPhase::kIdle;
   GraspFailure failure = GraspFailure::kNone;
   bool contact = false;       // LT was crossed in this grasp
@@ -77,7 +120,7 @@ class GraspExecutor {
   void open();
 
   /// One step at time `now_s` (s, non-decreasing) with the latest gripper state.
-  [[nodiscard]] const GraspTick& tick(double now_s, const GripperState& state);
+  [[nodiscard]] const GraspTick& tick(double now_s, const interfaces::GripperState& state);
 
   [[nodiscard]] GraspPhase phase() const { return out_.phase; }
   [[nodiscard]] const GraspExecutorConfig& config() const { return config_; }
@@ -85,10 +128,10 @@ class GraspExecutor {
  private:
   enum class Request : std::uint8_t { kNone, kGrasp, kRelease, kOpen };
 
-  void enter(GraspPhase phase, double now_s, const GripperState& state);
+  void enter(GraspPhase phase, double now_s, const interfaces::GripperState& state);
   void fail(GraspFailure failure);
-  [[nodiscard]] bool angle_stalled(double now_s, const GripperState& state);
-  [[nodiscard]] double mean_belt_position(const GripperState& state) const;
+  [[nodiscard]] bool angle_stalled(double now_s, const interfaces::GripperState& state);
+  [[nodiscard]] double mean_belt_position(const interfaces::GripperState& state) const;
 
   GraspExecutorConfig config_;
   Request request_ = Request::kNone;

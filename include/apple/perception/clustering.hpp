@@ -16,6 +16,8 @@
 #include <span>
 #include <vector>
 
+#include "apple/core/fields.hpp"
+
 namespace apple::perception {
 
 struct ClusterConfig {
@@ -24,6 +26,15 @@ struct ClusterConfig {
   std::size_t min_points = 60;
   std::size_t max_points = 200000;
 };
+
+template <typename V>
+void visit_fields(V& v, ClusterConfig& c) {
+  v.field("tolerance", c.tolerance, "m, largest gap inside one cluster", Range{1e-4, 1.0});
+  v.field("pixel_window", c.pixel_window, "pixels, organized clustering only (1 = 8-neighbourhood)", Range{1, 10});
+  v.field("min_points", c.min_points, "points, smallest cluster kept", Range{1, 1e9});
+  v.field("max_points", c.max_points, "points, largest cluster kept", Range{1, 1e9});
+  v.check(c.min_points <= c.max_points, "min_points <= max_points");
+}
 
 /// Clusters in compressed rows: cluster k holds indices[offsets[k] .. offsets[k + 1]).
 struct Clusters {

@@ -24,8 +24,9 @@
 #include <vector>
 
 #include "apple/core/config.hpp"
+#include "apple/core/fields.hpp"
 #include "apple/core/geometry.hpp"
-#include "apple/perception/cloud.hpp"
+#include "apple/core/point_cloud.hpp"
 #include "apple/perception/clustering.hpp"
 #include "apple/perception/geometry2d.hpp"
 
@@ -65,9 +66,44 @@ struct DetectorConfig {
   double min_disc_fill = 0.8;     // top-only view: hull area / circle area of a disc (box: <= 0.64)
 };
 
-/// Reads a DetectorConfig from YAML; every key is optional (defaults above), unknown keys and
-/// non-finite or out-of-range values throw ConfigError naming file, line and key. Keys are the
-/// member names; the clustering ones sit under `cluster:`.
+template <typename V>
+void visit_fields(V& v, DetectorConfig& c) {
+  v.field("h_pallet", c.h_pallet, "m, expected height of the pallet top in the world frame (z)", Range{-10.0, 10.0});
+  v.field("e_pallet", c.e_pallet, "m, accepted |plane height - h_pallet|", Range{0.0, 10.0});
+  v.field("alpha", c.alpha, "rad, largest angle of the plane normal from world z", Range{0.0, 1.5});
+  v.field("plane_threshold", c.plane_threshold, "m, inlier distance of the plane", Range{1e-4, 1.0});
+  v.field("ransac_iterations", c.ransac_iterations, "plane hypotheses per attempt", Range{1, 100000});
+  v.field("sample_window_px", c.sample_window_px, "pixels, organized clouds: 2nd and 3rd sample within this window",
+          Range{2, 10000});
+  v.field("ransac_score_points", c.ransac_score_points, "random points that score each hypothesis", Range{10, 1e7});
+  v.field("max_plane_attempts", c.max_plane_attempts, "plane searches, each removing the last one's inliers", Range{1, 100});
+  v.field("min_remaining_fraction", c.min_remaining_fraction, "of the valid points; the search stops when fewer are left",
+          Range{0.0, 1.0});
+  v.field("min_plane_inliers", c.min_plane_inliers, "points, fewest inliers of an accepted plane", Range{3, 1e8});
+  // The upper bound is the int range of the former hand-written reader.
+  v.field("seed", c.seed, "RANSAC's random generator; same seed, same result", Range{0, 2147483647.0});
+  v.field("crop_min_height", c.crop_min_height, "m above the plane; below this is the pallet itself", Range{0.0, 10.0});
+  v.field("d_eps", c.d_eps, "m above the plane, tallest object", Range{0.0, 10.0});
+  v.field("box_margin", c.box_margin, "m, the pallet box grown by this on every side", Range{-1.0, 1.0});
+  v.field("cluster", c.cluster, "Euclidean clustering of the cropped points");
+  v.field("alpha_axis", c.alpha_axis, "rad, largest main-axis angle from the plane normal", Range{0.0, 1.5});
+  v.field("elongation", c.elongation, "lambda1 / lambda2 above which q1 is a main axis to test", Range{1.0, 1e6});
+  v.field("r_max", c.r_max, "m, widest graspable cylinder", Range{0.0, 10.0});
+  v.field("r_min", c.r_min, "m, narrowest graspable cylinder", Range{0.0, 10.0});
+  v.field("min_height", c.min_height, "m, lowest object top above the plane", Range{0.0, 10.0});
+  v.field("max_circle_rms", c.max_circle_rms, "m, RMS distance of the wall points from the fitted circle", Range{0.0, 1.0});
+  v.field("top_band", c.top_band, "m, points this close to the top count as the top disc", Range{0.0, 1.0});
+  v.field("min_wall_points", c.min_wall_points, "points; with fewer wall points the radius comes from the top disc",
+          Range{3, 1e6});
+  v.field("max_fit_points", c.max_fit_points, "points per cluster; larger clusters are evenly subsampled", Range{50, 1e8});
+  v.field("min_disc_fill", c.min_disc_fill, "top-only view: hull area / circle area of a disc (a box: <= 0.64)",
+          Range{0.0, 1.0});
+  v.check(c.crop_min_height < c.d_eps, "crop_min_height < d_eps");
+  v.check(c.r_min <= c.r_max, "r_min <= r_max");
+}
+
+/// `node` read onto the defaults above (read_config: every key optional; unknown keys, non-finite or
+/// out-of-range values and broken cross-field rules throw ConfigError naming file, line and key).
 [[nodiscard]] DetectorConfig detector_config_from(const ConfigNode& node);
 
 enum class [[nodiscard]] DetectionStatus {

@@ -25,11 +25,13 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <numbers>
 #include <string_view>
 #include <vector>
 
+#include "apple/core/fields.hpp"
 #include "apple/core/geometry.hpp"
-#include "apple/perception/cloud.hpp"
+#include "apple/core/point_cloud.hpp"
 #include "apple/perception/detector.hpp"
 
 namespace apple::perception {
@@ -141,6 +143,50 @@ struct PalletDetectorConfig {
   double pocket_tolerance = 0.04;  // m, |measured - model| pocket width and centre position
   double pocket_top_tolerance = 0.025;  // m, |measured - model| deck underside above a pocket
 };
+
+/// The detector's tuning. `eur` and `half` are not fields: the pallet geometry comes from the
+/// catalogue.
+template <typename V>
+void visit_fields(V& v, PalletDetectorConfig& c) {
+  v.field("floor_tolerance", c.floor_tolerance, "m, accepted |floor height| in the world frame", Range{0.0, 10.0});
+  v.field("floor_alpha", c.floor_alpha, "rad, largest floor-normal angle from world z", Range{0.0, 1.5});
+  v.field("floor_threshold", c.floor_threshold, "m, inlier distance of the floor plane", Range{1e-4, 1.0});
+  v.field("min_floor_inliers", c.min_floor_inliers, "points, fewest inliers of an accepted floor", Range{3, 1e8});
+  v.field("band_min", c.band_min, "m above the floor; lower points are floor noise", NonNegative{});
+  v.field("max_range", c.max_range, "m from the sensor; farther band points are ignored", Positive{});
+  v.field("band_max", c.band_max, "m above the floor; higher points are the load or the background", Positive{});
+  v.field("face_threshold", c.face_threshold, "m, face inlier distance at range 0", Positive{});
+  v.field("face_threshold_per_m2", c.face_threshold_per_m2, "1/m, face inlier distance growth with range squared (0 for a lidar)",
+          NonNegative{});
+  v.field("max_view_angle", c.max_view_angle, "rad, largest angle between the face normal and the line of sight", Positive{},
+          Range{0.0, std::numbers::pi / 2});
+  v.field("ransac_iterations", c.ransac_iterations, "face hypotheses per attempt (MSAC scored)", AtLeast{1});
+  v.field("refit_iterations", c.refit_iterations, "Tukey-reweighted least-squares refits of the best hypothesis", AtLeast{0});
+  v.field("ransac_score_points", c.ransac_score_points, "random band points that score each hypothesis", AtLeast{1});
+  v.field("sample_window_px", c.sample_window_px, "pixels, organized clouds: the 2nd sample within this many columns",
+          AtLeast{1});
+  v.field("max_face_attempts", c.max_face_attempts, "face searches, each removing the last rejected face's inliers",
+          AtLeast{1});
+  v.field("min_face_inliers", c.min_face_inliers, "points, fewest inliers of a face", AtLeast{3});
+  v.field("seed", c.seed, "random generator of the floor and face searches; same seed, same result");
+  v.field("bin", c.bin, "m, bin width of the profiles along the face", Positive{});
+  v.field("max_gap", c.max_gap, "m, a gap in the face's point profile that ends a segment", NonNegative{});
+  v.field("width_tolerance", c.width_tolerance, "m, |measured - model| face width", Positive{});
+  v.field("pocket_band_min", c.pocket_band_min, "m above the floor, lower edge of the pocket band", NonNegative{});
+  v.field("pocket_band_max", c.pocket_band_max, "m above the floor, upper edge of the pocket band", Positive{});
+  v.field("block_fill", c.block_fill, "share of the 90th-percentile bin count that makes a bin a block", Range{0.0, 1.0});
+  v.field("min_block_share", c.min_block_share, "share of a block bin's points in the face plane", Range{0.0, 1.0});
+  v.field("max_setback", c.max_setback, "m behind the face; points farther back are the background", Positive{});
+  v.field("min_block_width", c.min_block_width, "m, narrower blocks are stray points in a pocket", NonNegative{});
+  v.field("min_pocket_width", c.min_pocket_width, "m, narrower gaps inside a block are dropouts", NonNegative{});
+  v.field("pocket_top_bias", c.pocket_top_bias, "m, subtracted from the measured deck underside", Range{-1.0, 1.0});
+  v.field("pocket_top_bias_per_m", c.pocket_top_bias_per_m, "m per m of range, also subtracted from the deck underside",
+          Range{-1.0, 1.0});
+  v.field("pocket_tolerance", c.pocket_tolerance, "m, |measured - model| pocket width and centre position", Positive{});
+  v.field("pocket_top_tolerance", c.pocket_top_tolerance, "m, |measured - model| deck underside above a pocket", Positive{});
+  v.check(c.band_min < c.band_max, "band_min < band_max");
+  v.check(c.pocket_band_min < c.pocket_band_max, "pocket_band_min < pocket_band_max");
+}
 
 enum class [[nodiscard]] PalletStatus : std::uint8_t {
   kFound,

@@ -12,7 +12,7 @@
 #include <string>
 #include <string_view>
 
-#include "apple/perception/cloud.hpp"
+#include "apple/core/point_cloud.hpp"
 
 namespace apple::perception {
 

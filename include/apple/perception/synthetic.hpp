@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "apple/core/geometry.hpp"
-#include "apple/perception/cloud.hpp"
+#include "apple/core/point_cloud.hpp"
 
 namespace apple::perception {
 

@@ -13,13 +13,10 @@
 #include <string_view>
 #include <vector>
 
+#include "apple/core/joint_vector.hpp"
+
 namespace apple::robot {
 
-/// Most actuated joints a model may have; sizes the fixed-capacity vectors below.
-inline constexpr int kMaxDof = 7;
-
-/// Joint positions (rad or m), velocities, ...: (dof x 1), never heap-allocated.
-using JointVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDof, 1>;
 /// Geometric Jacobian (6 x dof): rows 0-2 linear velocity, rows 3-5 angular velocity, both in the
 /// model's root frame.
 using Jacobian = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxDof>;
@@ -118,5 +115,9 @@ class Model {
   std::vector<unsigned> ancestor_joint_mask_;
   std::vector<LinkCapsule> capsules_;
 };
+
+/// Indices into model.capsules() of the capsules on `links`, in the order of `links` (a catalogue's
+/// capsule group). Throws ModelError naming a link the model does not have or one without a capsule.
+[[nodiscard]] std::vector<int> capsules_on_links(const Model& model, const std::vector<std::string>& links);
 
 }  // namespace apple::robot

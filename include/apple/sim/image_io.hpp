@@ -7,7 +7,7 @@
 #include <span>
 #include <vector>
 
-#include "apple/perception/cloud.hpp"
+#include "apple/core/point_cloud.hpp"
 
 namespace apple::sim {
 
@@ -19,6 +19,6 @@ void write_png_rgb(const std::filesystem::path& path, std::span<const unsigned c
 void write_png_depth_mm(const std::filesystem::path& path, std::span<const float> depth_m, int width, int height);
 
 /// The z channel of an organized cloud as depth for write_png_depth_mm (NaN stays NaN).
-[[nodiscard]] std::vector<float> depth_of(const perception::PointCloud& cloud);
+[[nodiscard]] std::vector<float> depth_of(const PointCloud& cloud);
 
 }  // namespace apple::sim

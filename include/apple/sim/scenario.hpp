@@ -12,25 +12,14 @@
 #include <string_view>
 #include <vector>
 
+#include "apple/catalog/catalog.hpp"
 #include "apple/core/config.hpp"
 #include "apple/robot/model.hpp"
 
 namespace apple::sim {
 
-enum class GoodsType : std::uint8_t { kBottle, kCan };
-enum class PalletType : std::uint8_t { kEur, kEurHalf };
-
-/// Goods dimensions and masses (shared/FACTS.md): 0.5 l beer bottle and can.
-struct GoodsShape {
-  double radius_m;
-  double height_m;
-  double mass_kg;
-};
-[[nodiscard]] GoodsShape goods_shape(GoodsType type);
-/// Pallet footprint and height: EUR 1.2 x 0.8 x 0.144 m, EUR half 0.8 x 0.6 x 0.13 m.
-[[nodiscard]] Eigen::Vector3d pallet_size(PalletType type);
-[[nodiscard]] std::string_view to_string(GoodsType type);
-[[nodiscard]] std::string_view to_string(PalletType type);
+/// Joints of the APPLE arm the simulated robot has (models/apple: the iiwa 14's seven).
+inline constexpr int kArmDof = 7;
 
 /// x, y in m and yaw in rad, in the hall (world) frame.
 struct Pose2 {
@@ -41,15 +30,14 @@ struct Pose2 {
 
 struct GoodsSpec {
   std::string name;           // unique MuJoCo body name, "storage_bottle_07", "object_2"
-  GoodsType type = GoodsType::kBottle;
-  GoodsShape shape{};          // goods_shape(type), or an object's own radius
+  catalog::GoodsGeometry shape;  // the catalogue's type (its name), or an object's own radius
   Eigen::Vector3d p_world_bottom = Eigen::Vector3d::Zero();  // m, centre of the bottom face
   std::string where;          // "file:line: key 'pallets.0.goods'", for messages
 };
 
 struct PalletSpec {
   std::string name;
-  PalletType type = PalletType::kEur;
+  catalog::PalletGeometry geometry;  // the catalogue's type (its name)
   Pose2 pose;                 // centre of the footprint on the floor
   std::string where;
 };
@@ -77,7 +65,9 @@ struct Scenario {
   std::filesystem::path urdf;            // absolute
   std::filesystem::path mjcf_body;       // absolute, models/apple/apple_iiwa14_vf2.xml
   std::filesystem::path mjcf_actuation;  // absolute, models/apple/apple_iiwa14_vf2_actuation.xml
-  robot::JointVector initial_q;          // (7) rad
+  std::filesystem::path catalog_file;    // absolute, models/apple/catalog.yaml unless robot.catalog names another
+  catalog::Catalog catalog;              // the world facts the scene is built from
+  JointVector initial_q;                 // (kArmDof) rad
   double initial_opening_rad = 0.0;
 
   Pose2 truck;

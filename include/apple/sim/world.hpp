@@ -1,7 +1,7 @@
 #pragma once
 // sim::World: the MuJoCo world of a Scenario, stepped headless, behind the same driver interfaces a
-// real robot adapter implements (robot::ArmDriver, gripper::GripperDriver, perception::DepthCamera,
-// localization::Lidar). Model, workspace, free function in MuJoCo's own terms: the mjModel is built
+// real robot adapter implements (interfaces::ArmDriver, interfaces::GripperDriver, interfaces::DepthCamera,
+// interfaces::Lidar). Model, workspace, free function in MuJoCo's own terms: the mjModel is built
 // once from the scenario, the mjData is the workspace, `step()` advances both controllers and the
 // physics by one timestep. Nothing is global: the random generator of the sensor noise is seeded from
 // Scenario::seed, so a World is deterministic for a given scenario.
@@ -16,10 +16,10 @@
 #include <string_view>
 #include <vector>
 
-#include "apple/gripper/gripper_driver.hpp"
-#include "apple/localization/lidar.hpp"
-#include "apple/perception/depth_camera.hpp"
-#include "apple/robot/arm_driver.hpp"
+#include "apple/interfaces/gripper_driver.hpp"
+#include "apple/interfaces/lidar.hpp"
+#include "apple/interfaces/depth_camera.hpp"
+#include "apple/interfaces/arm_driver.hpp"
 #include "apple/sim/scenario.hpp"
 
 struct mjModel_;
@@ -89,12 +89,12 @@ class World {
   [[nodiscard]] double time_s() const;
   [[nodiscard]] double timestep_s() const;
 
-  [[nodiscard]] robot::ArmDriver& arm();
-  [[nodiscard]] gripper::GripperDriver& gripper();
+  [[nodiscard]] interfaces::ArmDriver& arm();
+  [[nodiscard]] interfaces::GripperDriver& gripper();
   /// The palm depth camera, created on first use (opens the EGL context; throws std::runtime_error
   /// when no offscreen OpenGL is available).
-  [[nodiscard]] perception::DepthCamera& palm_camera();
-  [[nodiscard]] localization::Lidar& lidar();
+  [[nodiscard]] interfaces::DepthCamera& palm_camera();
+  [[nodiscard]] interfaces::Lidar& lidar();
 
   /// An RGB image (width x height x 3, row 0 at the top) from the fixed camera "scene".
   [[nodiscard]] std::vector<unsigned char> render_scene_rgb(int width, int height);

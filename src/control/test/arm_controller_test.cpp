@@ -4,7 +4,7 @@
 
 #include <random>
 
-#include "allocation_counter.hpp"
+#include "apple/testing/allocation_counter.hpp"
 #include "apple/control/task_library.hpp"
 
 namespace apple::control {
@@ -16,9 +16,9 @@ class Controller : public ::testing::Test {
  protected:
   robot::Model model = robot::Model::from_urdf_file(kUrdfPath);
   int palm = model.link_index("palm");
-  robot::JointVector q_home = (robot::JointVector(7) << 0.0, 0.6, 0.0, -1.2, 0.0, 0.8, 0.0).finished();
+  JointVector q_home = (JointVector(7) << 0.0, 0.6, 0.0, -1.2, 0.0, 0.8, 0.0).finished();
 
-  Eigen::Vector3d palm_position(const robot::JointVector& q) {
+  Eigen::Vector3d palm_position(const JointVector& q) {
     robot::KinematicsData data(model);
     robot::forward_kinematics(model, q, data);
     return data.T_root_link[static_cast<std::size_t>(palm)].translation();
@@ -26,7 +26,7 @@ class Controller : public ::testing::Test {
 };
 
 /// Integrates qdot for `seconds` at the controller's period; returns the final q.
-robot::JointVector integrate(ArmController& controller, robot::JointVector q, double seconds, double dt) {
+JointVector integrate(ArmController& controller, JointVector q, double seconds, double dt) {
   for (int step = 0; step < static_cast<int>(seconds / dt); ++step) {
     const auto& result = controller.tick(q);
     EXPECT_NE(result.status, TickStatus::kBadTask);
@@ -78,7 +78,7 @@ TEST_F(Controller, AnUnchangedTickAllocatesNothing) {
   controller.add(std::make_unique<Posture>(q_home), 2);
   (void)controller.tick(q_home);  // lays out the stack: allocates
   const auto before = apple::testing::allocation_count();
-  robot::JointVector q = q_home;
+  JointVector q = q_home;
   for (int i = 0; i < 50; ++i) q += controller.tick(q).qdot * 0.001;
   EXPECT_EQ(apple::testing::allocation_count(), before);
 }
@@ -99,7 +99,7 @@ TEST_F(Controller, DumpedStackReplaysToTheSameSolution) {
   controller.add(std::make_unique<JointVelocityLimits>(), 0);
   controller.add(std::make_unique<PointPosition>(LinkPoint{palm}, palm_position(q_home) + Eigen::Vector3d(0.2, 0, 0)), 3);
   controller.add(std::make_unique<Posture>(q_home), 9);
-  const robot::JointVector qdot = controller.tick(q_home).qdot;
+  const JointVector qdot = controller.tick(q_home).qdot;
 
   const hqp::StackFile replayed = hqp::parse_stack_json(hqp::to_stack_json(controller.stack_file()));
   EXPECT_EQ(replayed.variable_names[3], "iiwa_joint_4");

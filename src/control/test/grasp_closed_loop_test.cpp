@@ -10,7 +10,7 @@
 #include <random>
 
 #include "apple/control/arm_controller.hpp"
-#include "apple/control/grasp_scene.hpp"
+#include "apple/testing/grasp_scene.hpp"
 #include "apple/control/task_library.hpp"
 
 namespace apple::control {
@@ -26,7 +26,7 @@ class GraspClosedLoop : public ::testing::Test {
  protected:
   robot::Model model = robot::Model::from_urdf_file(kUrdfPath);
   int palm = model.link_index("palm");
-  GraspScene scene = grasp_scene();
+  apple::testing::GraspScene scene = apple::testing::grasp_scene();
 
   /// True when the palm pose lies in the real (not the aimed-at) interval.
   bool inside_interval(const robot::KinematicsData& data, std::string& why) const {
@@ -48,21 +48,21 @@ TEST_F(GraspClosedLoop, ConvergesIntoTheIntervalFromRandomStarts) {
   std::mt19937 rng(kSeed);
   SCOPED_TRACE("seed " + std::to_string(kSeed));
   ArmController controller(model, {.period = kDt});
-  add_scene_safety(controller, scene, 0);
-  add_scene_interval(controller, scene, palm, 1);
+  apple::testing::add_scene_safety(controller, scene, 0);
+  apple::testing::add_scene_interval(controller, scene, palm, 1);
   controller.add(std::make_unique<Posture>(scene.q_nominal), 2, {.gain = 0.5});
 
   // The same stack without the posture level: its solution must keep the same violations on the
   // levels above.
   ArmController without_posture(model, {.period = kDt});
-  add_scene_safety(without_posture, scene, 0);
-  add_scene_interval(without_posture, scene, palm, 1);
+  apple::testing::add_scene_safety(without_posture, scene, 0);
+  apple::testing::add_scene_interval(without_posture, scene, palm, 1);
 
   robot::KinematicsData data(model);
   int converged = 0;
   int starts = 0;
   while (starts < kStarts) {
-    robot::JointVector q = random_start(model, scene, rng);
+    JointVector q = apple::testing::random_start(model, scene, rng);
     ++starts;
     double closest = INFINITY;
     bool limits_held = true;
@@ -79,7 +79,7 @@ TEST_F(GraspClosedLoop, ConvergesIntoTheIntervalFromRandomStarts) {
       }
       q += result.qdot * kDt;
       robot::forward_kinematics(model, q, data);
-      closest = std::min(closest, closest_obstacle(model, data, scene));
+      closest = std::min(closest, apple::testing::closest_obstacle(model, data, scene));
       for (int j = 0; j < 7; ++j) limits_held = limits_held && q[j] >= model.limits(j).lower && q[j] <= model.limits(j).upper;
     }
     std::string why;

@@ -27,8 +27,8 @@ class TaskJacobians : public ::testing::Test {
   double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); }
   Eigen::Vector3d random_vector(double scale) { return {uniform(-scale, scale), uniform(-scale, scale), uniform(-scale, scale)}; }
   Eigen::Vector3d random_unit() { return random_vector(1.0).normalized(); }
-  robot::JointVector random_q() {
-    robot::JointVector q(model.dof());
+  JointVector random_q() {
+    JointVector q(model.dof());
     for (int j = 0; j < model.dof(); ++j) q[j] = uniform(model.limits(j).lower, model.limits(j).upper);
     return q;
   }
@@ -39,7 +39,7 @@ class TaskJacobians : public ::testing::Test {
     Eigen::VectorXd e, lower, upper;
     Eigen::MatrixXd J;
   };
-  Evaluation evaluate(const Task& task, const robot::JointVector& q) {
+  Evaluation evaluate(const Task& task, const JointVector& q) {
     robot::KinematicsData data(model);
     robot::forward_kinematics(model, q, data);
     Evaluation out{Eigen::VectorXd::Zero(task.rows()), Eigen::VectorXd::Zero(task.rows()),
@@ -48,10 +48,10 @@ class TaskJacobians : public ::testing::Test {
     task.evaluate(TaskContext{model, data, q}, rows);
     return out;
   }
-  Eigen::MatrixXd finite_difference(const Task& task, const robot::JointVector& q, double h) {
+  Eigen::MatrixXd finite_difference(const Task& task, const JointVector& q, double h) {
     Eigen::MatrixXd J(task.rows(), model.dof());
     for (int j = 0; j < model.dof(); ++j) {
-      robot::JointVector plus = q, minus = q;
+      JointVector plus = q, minus = q;
       plus[j] += h;
       minus[j] -= h;
       J.col(j) = (evaluate(task, plus).e - evaluate(task, minus).e) / (2 * h);
@@ -67,7 +67,7 @@ class TaskJacobians : public ::testing::Test {
     int checked = 0;
     for (int trial = 0; trial < trials; ++trial) {
       const auto task = make();
-      const robot::JointVector q = random_q();
+      const JointVector q = random_q();
       const Evaluation at = evaluate(*task, q);
       ASSERT_TRUE(at.e.allFinite() && at.J.allFinite()) << task->name() << " trial " << trial;
       const Eigen::MatrixXd fd = finite_difference(*task, q, 1e-6);
@@ -220,7 +220,7 @@ TEST(TaskDynamics, InequalityIsFreeInsideAndPulledBackOutside) {
 TEST_F(TaskJacobians, JointPositionLimitsTightenNearTheLimit) {
   const JointPositionLimits limits(0.05, 10.0);
   robot::KinematicsData data(model);
-  robot::JointVector q = robot::JointVector::Zero(7);
+  JointVector q = JointVector::Zero(7);
   Eigen::VectorXd lower(7), upper(7);
   const double dt = 0.001;
   limits.evaluate(TaskContext{model, data, q}, dt, lower, upper);

@@ -8,7 +8,9 @@
 
 #include <functional>
 #include <random>
+#include <string>
 
+#include "apple/control/arm_controller.hpp"
 #include "apple/core/se3.hpp"
 #include "apple/hqp/solver.hpp"
 
@@ -37,7 +39,7 @@ class Intervals : public ::testing::Test {
     robot::KinematicsData data(model);
     int inside = 0, outside = 0;
     for (int trial = 0; trial < trials; ++trial) {
-      robot::JointVector q(7);
+      JointVector q(7);
       for (int j = 0; j < 7; ++j) q[j] = uniform(model.limits(j).lower, model.limits(j).upper);
       robot::forward_kinematics(model, q, data);
       const Eigen::Isometry3d& T = data.T_root_link[static_cast<std::size_t>(palm.link)];
@@ -46,7 +48,7 @@ class Intervals : public ::testing::Test {
       if (std::abs(membership.worst_margin) < 1e-6) continue;  // on a boundary
 
       control::ArmController controller(model);
-      add_tasks(controller, interval, palm, 0, {.gain = 1.0}, Aim{.inside = 0.0, .inside_angle = 0.0});
+      controller.load(interval_tasks(interval, palm, 0, {.gain = 1.0}, Aim{.inside = 0.0, .inside_angle = 0.0}));
       (void)controller.tick(q);
       const double violation = hqp::level_violations(controller.stack(), Eigen::VectorXd::Zero(7))[0];
       EXPECT_EQ(membership.inside, violation == 0.0)
@@ -126,6 +128,66 @@ TEST_F(Intervals, PlacementTasksAgreeWithCheck) {
     placement.slot = base - uniform(0.0, 0.04) * placement.up + small_rotation(M_PI).col(0).cross(placement.up) * uniform(0, 0.015);
     return placement;
   });
+}
+
+TEST(IntervalConfig, WrittenConfigReadsBackExactly) {
+  CylinderIntervalConfig changed;
+  changed.clearance = 0.095;
+  changed.low_fraction = 0.25;
+  changed.high_fraction = 0.65;
+  changed.sector = Sector{.direction = Eigen::Vector3d(0.6, -0.8, 0.0), .half_angle = 0.1};
+  CylinderIntervalConfig no_sector;
+  no_sector.shell_width = 0.05;
+  for (const auto& config : {changed, no_sector}) {  // with and without a sector
+    const std::string text = write_config(config);
+    ASSERT_NE(text, write_config(CylinderIntervalConfig{})) << "the changes must show";
+    CylinderIntervalConfig read;
+    read.sector = Sector{};  // `sector: null` must empty it
+    read_config(ConfigNode::parse(text, "written.yaml"), read);
+    EXPECT_EQ(read.clearance, config.clearance);
+    EXPECT_EQ(read.shell_width, config.shell_width);
+    EXPECT_EQ(read.low_fraction, config.low_fraction);
+    EXPECT_EQ(read.high_fraction, config.high_fraction);
+    ASSERT_EQ(read.sector.has_value(), config.sector.has_value());
+    if (config.sector) {
+      EXPECT_EQ(read.sector->direction, config.sector->direction);
+      EXPECT_EQ(read.sector->half_angle, config.sector->half_angle);
+    }
+    EXPECT_EQ(write_config(read), text) << "every other field too";
+  }
+
+  const Aim aim{.inside = 0.018, .inside_angle = 0.02};
+  Aim read_aim;
+  read_config(ConfigNode::parse(write_config(aim), "aim.yaml"), read_aim);
+  EXPECT_EQ(read_aim.inside, aim.inside);
+  EXPECT_EQ(read_aim.inside_angle, aim.inside_angle);
+}
+
+std::string interval_config_error(const std::string& yaml) {
+  CylinderIntervalConfig config;
+  try {
+    read_config(ConfigNode::parse(yaml, "interval.yaml"), config);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "no ConfigError";
+}
+
+TEST(IntervalConfig, RejectionsNameFileAndKey) {
+  const std::string wide = interval_config_error("sector:\n  direction: [1, 0, 0]\n  half_angle: 1.6\n");
+  EXPECT_NE(wide.find("interval.yaml:3"), std::string::npos) << wide;
+  EXPECT_NE(wide.find("'sector.half_angle'"), std::string::npos) << wide;
+
+  const std::string zero = interval_config_error("sector: {half_angle: 0}\n");
+  EXPECT_NE(zero.find("'sector.half_angle'"), std::string::npos) << zero;
+
+  const std::string direction = interval_config_error("sector: {direction: [1, 1, 0]}\n");
+  EXPECT_NE(direction.find("'sector.direction'"), std::string::npos) << direction;
+  EXPECT_NE(direction.find("a unit vector"), std::string::npos) << direction;
+
+  const std::string inverted = interval_config_error("low_fraction: 0.7\nhigh_fraction: 0.3\n");
+  EXPECT_NE(inverted.find("interval.yaml"), std::string::npos) << inverted;
+  EXPECT_NE(inverted.find("low_fraction < high_fraction"), std::string::npos) << inverted;
 }
 
 }  // namespace

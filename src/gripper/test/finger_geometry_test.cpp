@@ -8,11 +8,13 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <string>
 
 namespace apple::gripper {
 namespace {
 
-const FingerGeometry kFinger;
+const catalog::FingerGeometry kFinger =
+    catalog::load_catalog(std::string(APPLE_SOURCE_ROOT) + "/models/apple/catalog.yaml").gripper.fingers;
 
 /// Distance from the axis (x, 0) to the pad surface of the +y finger at θ, by sampling 1,000 points.
 double pad_distance_sampled(double theta, double axis_x) {

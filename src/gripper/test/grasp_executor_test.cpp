@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <functional>
+#include <string>
 
 namespace apple::gripper {
 namespace {
@@ -15,19 +16,19 @@ constexpr double kDt = 0.001;
 /// Runs the executor from `start_s` for `seconds`, with the state given by `trace(t, command)`;
 /// returns the time reached.
 double run(GraspExecutor& executor, double start_s, double seconds,
-           const std::function<GripperState(double, const GripperCommand&)>& trace) {
+           const std::function<interfaces::GripperState(double, const interfaces::GripperCommand&)>& trace) {
   double t = start_s;
-  GripperCommand last;
+  interfaces::GripperCommand last;
   for (; t < start_s + seconds; t += kDt) {
-    GripperState state = trace(t, last);
+    interfaces::GripperState state = trace(t, last);
     state.stamp_s = t;
     last = executor.tick(t, state).command;
   }
   return t;
 }
 
-GripperState at(double opening, double current = 0.0, double distal = 0.0, double belts = 0.0) {
-  GripperState s;
+interfaces::GripperState at(double opening, double current = 0.0, double distal = 0.0, double belts = 0.0) {
+  interfaces::GripperState s;
   s.opening_rad = opening;
   s.proximal_rad = {opening, opening};
   s.distal_rad = {distal, distal};
@@ -46,10 +47,10 @@ struct ObjectTrace {
   double angle = 0.05;
   double belts = 0.0;
   double last_t = -1.0;
-  GripperState operator()(double t, const GripperCommand& command) {
+  interfaces::GripperState operator()(double t, const interfaces::GripperCommand& command) {
     const double dt = last_t < 0 ? 0.0 : t - last_t;
     last_t = t;
-    const bool closing = command.mode == OpeningMode::kCurrent ? command.opening_current_mA > 0
+    const bool closing = command.mode == interfaces::OpeningMode::kCurrent ? command.opening_current_mA > 0
                                                                : command.opening_rad > angle + 1e-3;
     if (closing) angle = std::min(blocked_rad, angle + 1.0 * dt);
     const bool blocked = angle >= blocked_rad;
@@ -80,7 +81,7 @@ TEST(GraspExecutor, ClosesOnContactPullsInAndHolds) {
   t = run(executor, t, 2.0, object);  // the belts stall after 40 mm: done
   last = executor.tick(t, object(t, {}));
   EXPECT_EQ(last.phase, GraspPhase::kHolding);
-  EXPECT_EQ(last.command.mode, OpeningMode::kCurrent);
+  EXPECT_EQ(last.command.mode, interfaces::OpeningMode::kCurrent);
   EXPECT_DOUBLE_EQ(last.command.opening_current_mA, executor.config().holding_current_mA);
   EXPECT_DOUBLE_EQ(last.command.belt_velocity_mm_s[2], 0.0);
   EXPECT_NEAR(last.belt_travel_mm, 40.0, 1.0);
@@ -114,12 +115,12 @@ TEST(GraspExecutor, StopsClosingAtMidThresholdAndResumesBelowTheBand) {
   const double t = run(executor, 0.0, 1.0, object);
   ASSERT_EQ(executor.phase(), GraspPhase::kPullIn);
   GraspTick tick = executor.tick(t, at(0.9, 950.0, 0.05, 5.0));  // above MT: hold the position
-  EXPECT_EQ(tick.command.mode, OpeningMode::kPosition);
+  EXPECT_EQ(tick.command.mode, interfaces::OpeningMode::kPosition);
   EXPECT_NEAR(tick.command.opening_rad, 0.9, 1e-12);
   tick = executor.tick(t + kDt, at(0.9, 700.0, 0.05, 5.1));  // inside the band: still held
-  EXPECT_EQ(tick.command.mode, OpeningMode::kPosition);
+  EXPECT_EQ(tick.command.mode, interfaces::OpeningMode::kPosition);
   tick = executor.tick(t + 2 * kDt, at(0.9, 500.0, 0.05, 5.2));  // below the band: close again
-  EXPECT_EQ(tick.command.mode, OpeningMode::kCurrent);
+  EXPECT_EQ(tick.command.mode, interfaces::OpeningMode::kCurrent);
   EXPECT_DOUBLE_EQ(tick.command.opening_current_mA, executor.config().pull_in_current_mA);
 }
 
@@ -139,8 +140,8 @@ TEST(GraspExecutor, InrushCurrentIsNotContact) {
   ObjectTrace object;
   executor.grasp();
   // The motor draws its full current for the first 50 ms of the move, then runs free.
-  (void)run(executor, 0.0, 0.3, [&](double t, const GripperCommand& command) {
-    GripperState s = object(t, command);
+  (void)run(executor, 0.0, 0.3, [&](double t, const interfaces::GripperCommand& command) {
+    interfaces::GripperState s = object(t, command);
     if (t < 0.05) s.opening_current_mA = command.opening_current_mA;
     return s;
   });
@@ -151,7 +152,7 @@ TEST(GraspExecutor, StallWithoutCurrentRiseCountsAsContact) {
   GraspExecutor executor;
   executor.grasp();
   // The fingers stop at 0.8 rad but the current stays below LT (a soft object).
-  const auto soft = [](double, const GripperCommand&) { return at(0.8, 50.0); };
+  const auto soft = [](double, const interfaces::GripperCommand&) { return at(0.8, 50.0); };
   (void)run(executor, 0.0, 0.55, soft);
   EXPECT_EQ(executor.phase(), GraspPhase::kClosing);  // three quiet 200 ms samples take 0.6 s
   (void)run(executor, 0.55, 0.1, soft);
@@ -174,12 +175,12 @@ TEST(GraspExecutor, OverCurrentAlwaysLeadsToTheSafeState) {
     executor.grasp();
     double t = run(executor, 0.0, when, object);
     const GraspPhase before = executor.phase();
-    GripperState spike = object(t, {});
+    interfaces::GripperState spike = object(t, {});
     spike.opening_current_mA = 1500.0;
     const GraspTick& tick = executor.tick(t, spike);
     EXPECT_EQ(tick.phase, GraspPhase::kFailed) << "from " << to_string(before);
     EXPECT_EQ(tick.failure, GraspFailure::kOverCurrent);
-    EXPECT_EQ(tick.command.mode, OpeningMode::kCurrent);
+    EXPECT_EQ(tick.command.mode, interfaces::OpeningMode::kCurrent);
     EXPECT_DOUBLE_EQ(tick.command.opening_current_mA, 0.0);
     for (double v : tick.command.belt_velocity_mm_s) EXPECT_DOUBLE_EQ(v, 0.0);
     // It stays safe until someone asks to open.
@@ -206,8 +207,8 @@ TEST(GraspExecutor, ReleaseOpensAndReturnsToIdle) {
   ASSERT_EQ(executor.phase(), GraspPhase::kHolding);
   executor.release();
   double angle = object.angle;
-  t = run(executor, t, 2.0, [&](double, const GripperCommand& command) {
-    if (command.mode == OpeningMode::kPosition && command.opening_rad < angle) angle = std::max(0.0, angle - 0.002);
+  t = run(executor, t, 2.0, [&](double, const interfaces::GripperCommand& command) {
+    if (command.mode == interfaces::OpeningMode::kPosition && command.opening_rad < angle) angle = std::max(0.0, angle - 0.002);
     return at(angle, 100.0);
   });
   EXPECT_EQ(executor.phase(), GraspPhase::kIdle);
@@ -218,7 +219,7 @@ TEST(GraspExecutor, TimesOutWhenTheFingersNeverStop) {
   executor.grasp();
   double angle = 0.0;
   // The angle keeps creeping (a sensor fault): no stall, no contact, no end.
-  (void)run(executor, 0.0, 5.0, [&](double, const GripperCommand&) {
+  (void)run(executor, 0.0, 5.0, [&](double, const interfaces::GripperCommand&) {
     angle += 0.0001;
     return at(std::fmod(angle, 1.0), 10.0);
   });
@@ -242,6 +243,52 @@ TEST(GraspExecutor, OpenFromFailedRecovers) {
   EXPECT_EQ(executor.phase(), GraspPhase::kOpening);
   (void)executor.tick(0.002, at(0.01));
   EXPECT_EQ(executor.phase(), GraspPhase::kIdle);
+}
+
+TEST(GraspExecutorConfig, WrittenConfigReadsBackExactly) {
+  GraspExecutorConfig changed;
+  changed.contact_threshold_mA = 240.5;
+  changed.stall_samples = 5;
+  changed.pull_in_current_mA = 650.0;
+  changed.resume_closing_threshold_mA = 550.25;
+  changed.wrapped_rad = 0.15;
+  changed.opening_timeout_s = 2.5;
+  const std::string text = write_config(changed);
+  ASSERT_NE(text, write_config(GraspExecutorConfig{})) << "the changes must show";
+  GraspExecutorConfig read;
+  read_config(ConfigNode::parse(text, "written.yaml"), read);
+  EXPECT_EQ(read.contact_threshold_mA, changed.contact_threshold_mA);
+  EXPECT_EQ(read.stall_samples, changed.stall_samples);
+  EXPECT_EQ(read.pull_in_current_mA, changed.pull_in_current_mA);
+  EXPECT_EQ(read.resume_closing_threshold_mA, changed.resume_closing_threshold_mA);
+  EXPECT_EQ(read.wrapped_rad, changed.wrapped_rad);
+  EXPECT_EQ(read.opening_timeout_s, changed.opening_timeout_s);
+  EXPECT_EQ(write_config(read), text) << "every other field too";
+  EXPECT_NO_THROW(GraspExecutor{read});
+}
+
+std::string config_error(const std::string& yaml) {
+  GraspExecutorConfig config;
+  try {
+    read_config(ConfigNode::parse(yaml, "gripper.yaml"), config);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "no ConfigError";
+}
+
+TEST(GraspExecutorConfig, RejectionsNameFileAndKey) {
+  // MT at or above UT: the threshold order LT < MT < UT is broken.
+  const std::string order = config_error("stop_closing_threshold_mA: 1500\n");
+  EXPECT_NE(order.find("gripper.yaml"), std::string::npos) << order;
+  EXPECT_NE(order.find("stop_closing_threshold_mA (MT) < protect_threshold_mA (UT)"), std::string::npos) << order;
+
+  const std::string resume = config_error("resume_closing_threshold_mA: 950\n");
+  EXPECT_NE(resume.find("resume_closing_threshold_mA < stop_closing_threshold_mA"), std::string::npos) << resume;
+
+  const std::string range = config_error("closing_timeout_s: 4\nstall_samples: 0\n");
+  EXPECT_NE(range.find("gripper.yaml:2"), std::string::npos) << range;
+  EXPECT_NE(range.find("'stall_samples'"), std::string::npos) << range;
 }
 
 }  // namespace

@@ -4,8 +4,8 @@
 
 #include <gtest/gtest.h>
 
-#include "allocation_counter.hpp"
-#include "apple/hqp/example_stacks.hpp"
+#include "apple/testing/allocation_counter.hpp"
+#include "apple/testing/example_stacks.hpp"
 #include "apple/hqp/solver.hpp"
 
 namespace apple::hqp {
@@ -20,7 +20,7 @@ std::int64_t allocations_during(const auto& body) {
 }
 
 TEST(HqpSolveAllocation, NoHeapAllocationAfterTheWorkspaceIsBuilt) {
-  const Stack stacks[] = {make_stack_a(), make_stack_b(), make_grasp_like_stack(), make_stack_a(7)};
+  const Stack stacks[] = {apple::testing::make_stack_a(), apple::testing::make_stack_b(), apple::testing::make_grasp_like_stack(), apple::testing::make_stack_a(7)};
   // 7 variables run the fixed-length variant of the solver, 10 the run-time-length one.
   HqpWorkspace fixed_workspace(7, 30, 6);
   HqpWorkspace workspace(10, 30, 6);
@@ -41,7 +41,7 @@ TEST(HqpSolveAllocation, NoHeapAllocationAfterTheWorkspaceIsBuilt) {
     }
   }
   // Bad input is reported without allocating either.
-  Stack bad = make_stack_b();
+  Stack bad = apple::testing::make_stack_b();
   bad.levels[1].lb[0] = std::nan("");
   const std::int64_t count = allocations_during([&] { EXPECT_EQ(solve(bad, workspace).status, HqpStatus::bad_input); });
   EXPECT_EQ(count, 0);

@@ -7,7 +7,7 @@
 #include <random>
 #include <string>
 
-#include "apple/hqp/example_stacks.hpp"
+#include "apple/testing/example_stacks.hpp"
 #include "apple/hqp/reference.hpp"
 #include "apple/hqp/solver.hpp"
 
@@ -253,7 +253,7 @@ TEST(HqpSolve, InfeasibleTopLevelIsMetInTheLeastSquaresSense) {
 
 TEST(HqpSolve, ExampleStacksMatchTheOracle) {
   HqpWorkspace workspace(7, 20, 4);
-  for (const Stack& stack : {make_stack_a(), make_stack_b(), make_grasp_like_stack()}) {
+  for (const Stack& stack : {apple::testing::make_stack_a(), apple::testing::make_stack_b(), apple::testing::make_grasp_like_stack()}) {
     const HqpResult& result = solve(stack, workspace, {.warm_start = false});
     ASSERT_EQ(result.status, HqpStatus::solved);
     const ReferenceResult oracle = solve_reference(stack);
@@ -267,7 +267,7 @@ TEST(HqpSolve, ExampleStacksMatchTheOracle) {
 
 TEST(HqpSolve, MaxIterationsIsReported) {
   HqpWorkspace workspace(7, 20, 4);
-  const HqpResult& result = solve(make_grasp_like_stack(), workspace, {.max_iterations = 2});
+  const HqpResult& result = solve(apple::testing::make_grasp_like_stack(), workspace, {.max_iterations = 2});
   EXPECT_EQ(result.status, HqpStatus::max_iterations);
   EXPECT_EQ(result.iterations, 2);
 }
@@ -294,7 +294,7 @@ TEST(HqpSolve, BadInputNamesLevelAndRow) {
   };
   for (const BadCase& c : cases) {
     SCOPED_TRACE(c.what);
-    Stack stack = make_stack_a();
+    Stack stack = apple::testing::make_stack_a();
     const std::string what = c.what;
     if (what == "nan in A") stack.levels[2].A(1, 3) = std::nan("");
     if (what == "inf in A") stack.levels[1].A(0, 0) = kInf;
@@ -314,7 +314,7 @@ TEST(HqpSolve, BadInputNamesLevelAndRow) {
     EXPECT_EQ(result.bad.reason, c.reason);
   }
   // The workspace still solves good stacks afterwards.
-  EXPECT_EQ(solve(make_stack_a(), workspace).status, HqpStatus::solved);
+  EXPECT_EQ(solve(apple::testing::make_stack_a(), workspace).status, HqpStatus::solved);
 }
 
 TEST(HqpWorkspace, RejectsEmptySizes) { EXPECT_THROW(HqpWorkspace(0, 1, 1), std::invalid_argument); }

@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "apple/hqp/example_stacks.hpp"
+#include "apple/testing/example_stacks.hpp"
 #include "apple/hqp/solver.hpp"
 #include "apple/hqp/stack_io.hpp"
 
@@ -26,7 +26,7 @@ void expect_same(const Stack& a, const Stack& b) {
 }
 
 TEST(StackIo, RoundTripIsExact) {
-  for (Stack stack : {make_stack_a(), make_stack_b(), make_grasp_like_stack()}) {
+  for (Stack stack : {apple::testing::make_stack_a(), apple::testing::make_stack_b(), apple::testing::make_grasp_like_stack()}) {
     stack.x_ref = Eigen::VectorXd::LinSpaced(7, -0.1, 0.1);
     expect_same(parse_stack_json(to_stack_json(stack)).stack, stack);
   }

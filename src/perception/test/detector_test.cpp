@@ -265,5 +265,54 @@ TEST(DetectorConfig, ReadsYamlAndRejectsUnknownKeys) {
   EXPECT_THROW((void)detector_config_from(ConfigNode::parse("alpha: 3.0\n", "test.yaml")), ConfigError);
 }
 
+std::string config_error(const std::string& yaml) {
+  try {
+    (void)detector_config_from(ConfigNode::parse(yaml, "detector.yaml"));
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "no ConfigError";
+}
+
+TEST(DetectorConfig, WrittenConfigReadsBackExactly) {
+  DetectorConfig changed;
+  changed.h_pallet = 0.1301;
+  changed.alpha = 0.2;
+  changed.ransac_iterations = 321;
+  changed.min_plane_inliers = 1234;
+  changed.seed = 987654321;
+  changed.d_eps = 0.3;
+  changed.cluster.tolerance = 0.0123;
+  changed.cluster.max_points = 54321;
+  changed.max_fit_points = 2500;
+  changed.min_disc_fill = 0.7;
+  const std::string text = write_config(changed);
+  ASSERT_NE(text, write_config(DetectorConfig{})) << "the changes must show";
+  DetectorConfig read;
+  read_config(ConfigNode::parse(text, "written.yaml"), read);
+  EXPECT_EQ(read.h_pallet, changed.h_pallet);
+  EXPECT_EQ(read.alpha, changed.alpha);
+  EXPECT_EQ(read.ransac_iterations, changed.ransac_iterations);
+  EXPECT_EQ(read.min_plane_inliers, changed.min_plane_inliers);
+  EXPECT_EQ(read.seed, changed.seed);
+  EXPECT_EQ(read.d_eps, changed.d_eps);
+  EXPECT_EQ(read.cluster.tolerance, changed.cluster.tolerance);
+  EXPECT_EQ(read.cluster.max_points, changed.cluster.max_points);
+  EXPECT_EQ(read.max_fit_points, changed.max_fit_points);
+  EXPECT_EQ(read.min_disc_fill, changed.min_disc_fill);
+  EXPECT_EQ(write_config(read), text) << "every other field too";
+}
+
+TEST(DetectorConfig, RejectionsNameFileAndKey) {
+  const std::string range = config_error("cluster:\n  pixel_window: 11\n");
+  EXPECT_NE(range.find("detector.yaml:2"), std::string::npos) << range;
+  EXPECT_NE(range.find("'cluster.pixel_window'"), std::string::npos) << range;
+  EXPECT_NE(range.find("got 11"), std::string::npos) << range;
+
+  const std::string cross = config_error("crop_min_height: 0.2\nd_eps: 0.2\n");
+  EXPECT_NE(cross.find("detector.yaml"), std::string::npos) << cross;
+  EXPECT_NE(cross.find("crop_min_height < d_eps"), std::string::npos) << cross;
+}
+
 }  // namespace
 }  // namespace apple::perception

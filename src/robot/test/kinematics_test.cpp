@@ -8,7 +8,7 @@
 #include <random>
 #include <sstream>
 
-#include "allocation_counter.hpp"
+#include "apple/testing/allocation_counter.hpp"
 #include "apple/core/se3.hpp"
 #include "apple/robot/kdl_chain.hpp"
 

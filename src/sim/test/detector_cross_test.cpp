@@ -25,7 +25,7 @@ double median(std::vector<double> v) {
 
 // Bottles whose top-centre the camera sees: inside the image (30 px from the border) and the first
 // visible geom along the ray from the camera is the bottle's own.
-std::vector<int> visible_goods(const World& world, const perception::DepthCameraInfo& info,
+std::vector<int> visible_goods(const World& world, const interfaces::DepthCameraInfo& info,
                                const Eigen::Isometry3d& T_world_camera) {
   const mjModel* m = world.model();
   const mjData* d = world.data();
@@ -33,7 +33,7 @@ std::vector<int> visible_goods(const World& world, const perception::DepthCamera
   std::vector<int> visible;
   const auto& goods = world.scenario().goods;
   for (std::size_t i = 0; i < goods.size(); ++i) {
-    const GoodsShape shape = goods_shape(goods[i].type);
+    const catalog::GoodsGeometry& shape = goods[i].shape;
     const Eigen::Vector3d top = world.T_world_body(goods[i].name) * Eigen::Vector3d(0, 0, 0.5 * shape.height_m - 0.002);
     const Eigen::Vector3d p_camera = T_world_camera.inverse() * top;
     if (p_camera.z() < info.min_range_m || p_camera.z() > info.max_range_m) continue;
@@ -50,11 +50,11 @@ std::vector<int> visible_goods(const World& world, const perception::DepthCamera
 TEST(SimDetector, PalmCloudOfTheDefaultScenarioFindsTheVisibleBottles) {
   World world(testing::dense_storage_scenario());
   world.step_for(0.5);  // goods settled (and asleep)
-  perception::DepthFrame frame;
-  ASSERT_EQ(world.palm_camera().capture(frame), perception::DepthCameraStatus::kOk);
+  interfaces::DepthFrame frame;
+  ASSERT_EQ(world.palm_camera().capture(frame), interfaces::DepthCameraStatus::kOk);
   const Eigen::Isometry3d T_world_camera = world.T_world_base() * frame.T_base_camera;
   const PalletSpec& pallet = world.scenario().pallets.at(0);
-  const perception::DetectorConfig config{.h_pallet = pallet_size(pallet.type).z()};
+  const perception::DetectorConfig config{.h_pallet = pallet.geometry.height_m};
   const perception::DetectionResult result = perception::detect_objects(frame.cloud, T_world_camera, config);
   ASSERT_EQ(result.status, perception::DetectionStatus::kFound) << perception::to_string(result.status);
 
@@ -78,7 +78,7 @@ TEST(SimDetector, PalmCloudOfTheDefaultScenarioFindsTheVisibleBottles) {
     }
     ASSERT_LT(best, 0.02) << "a cylinder at (" << c.center.transpose() << ") is no bottle";
     centre_error.push_back(best);
-    radius_error.push_back(std::abs(c.radius - goods_shape(world.scenario().goods[static_cast<std::size_t>(best_i)].type).radius_m));
+    radius_error.push_back(std::abs(c.radius - world.scenario().goods[static_cast<std::size_t>(best_i)].shape.radius_m));
     matched.push_back(best_i);
   }
   // Every visible bottle is found (a bottle cut by the image border may be found too).

@@ -1,9 +1,12 @@
-// sim::World's drivers pass the interface contracts of driver_contracts.hpp.
+// sim::World's drivers pass the interface contracts of apple/testing/*_contract.hpp.
 
 #include <gtest/gtest.h>
 
 #include "apple/sim/world.hpp"
-#include "driver_contracts.hpp"
+#include "apple/testing/arm_driver_contract.hpp"
+#include "apple/testing/depth_camera_contract.hpp"
+#include "apple/testing/gripper_driver_contract.hpp"
+#include "apple/testing/lidar_contract.hpp"
 #include "test_scenarios.hpp"
 
 namespace apple::sim {

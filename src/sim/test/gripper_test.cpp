@@ -22,8 +22,8 @@ Scenario bottle_scenario() {
 
 // Keeps the bottle at palm-frame x = 0.121 + a (between the fingers, axis along the palm z) for
 // `seconds` while the gripper closes with `command`, then lets it go.
-void close_on_bottle(World& world, double a, const gripper::GripperCommand& command, double seconds = 0.4) {
-  ASSERT_EQ(world.gripper().command(command), gripper::GripperStatus::kOk);
+void close_on_bottle(World& world, double a, const interfaces::GripperCommand& command, double seconds = 0.4) {
+  ASSERT_EQ(world.gripper().command(command), interfaces::GripperStatus::kOk);
   const long steps = std::lround(seconds / world.timestep_s());
   for (long i = 0; i < steps; ++i) {
     Eigen::Isometry3d T_palm_bottle = Eigen::Isometry3d::Identity();
@@ -37,33 +37,33 @@ Eigen::Vector3d bottle_in_palm(const World& world) {
   return (world.T_world_body("palm").inverse() * world.T_world_body("bottle")).translation();
 }
 
-gripper::GripperCommand current(double mA) {
-  return {.mode = gripper::OpeningMode::kCurrent, .opening_current_mA = mA, .opening_rad = 0.0, .belt_velocity_mm_s = {}};
+interfaces::GripperCommand current(double mA) {
+  return {.mode = interfaces::OpeningMode::kCurrent, .opening_current_mA = mA, .opening_rad = 0.0, .belt_velocity_mm_s = {}};
 }
 
 // Each joint's velocity follows v_max sin(2 pi t / T_j), T_j = 1.6 to 2.8 s: every joint reaches its
 // velocity limit, with accelerations up to 5.8 rad/s^2.
 void move_arm_at_velocity_limits(World& world, double seconds) {
-  const robot::JointVector v_max = world.arm().velocity_limits();
+  const JointVector v_max = world.arm().velocity_limits();
   const long steps = std::lround(seconds / world.timestep_s());
   for (long i = 0; i < steps; ++i) {
     const double t = static_cast<double>(i) * world.timestep_s();
-    robot::JointVector qd(7);
+    JointVector qd(7);
     for (int j = 0; j < 7; ++j) qd[j] = v_max[j] * std::sin(2.0 * 3.141592653589793 * t / (1.6 + 0.2 * j));
-    ASSERT_EQ(world.arm().command({.mode = robot::ArmCommandMode::kVelocity, .q = {}, .qd = qd}), robot::ArmStatus::kOk);
+    ASSERT_EQ(world.arm().command({.mode = interfaces::ArmCommandMode::kVelocity, .q = {}, .qd = qd}), interfaces::ArmStatus::kOk);
     world.step();
   }
 }
 
 TEST(Gripper, EmptyGripperClosesFullyAndDrawsLittleCurrentWhileMoving) {
   World world(testing::small_scenario());
-  ASSERT_EQ(world.gripper().command(current(kContactCurrent_mA)), gripper::GripperStatus::kOk);
+  ASSERT_EQ(world.gripper().command(current(kContactCurrent_mA)), interfaces::GripperStatus::kOk);
   world.step_for(0.05);
-  gripper::GripperState state;
-  ASSERT_EQ(world.gripper().read(state), gripper::GripperStatus::kOk);
+  interfaces::GripperState state;
+  ASSERT_EQ(world.gripper().read(state), interfaces::GripperStatus::kOk);
   const double moving_current = state.opening_current_mA;
   world.step_for(1.0);
-  ASSERT_EQ(world.gripper().read(state), gripper::GripperStatus::kOk);
+  ASSERT_EQ(world.gripper().read(state), interfaces::GripperStatus::kOk);
   EXPECT_GT(state.opening_rad, 1.5);
   EXPECT_NEAR(state.proximal_rad[0], state.proximal_rad[1], 1e-3);
   // Back-EMF: while the fingers swing freely the current stays below the set-point; at the stop it
@@ -75,13 +75,13 @@ TEST(Gripper, EmptyGripperClosesFullyAndDrawsLittleCurrentWhileMoving) {
 TEST(Gripper, DistalPhalangesWrapOnlyOnceTheProximalOnesAreBlocked) {
   World world(bottle_scenario());
   close_on_bottle(world, 0.05, current(300.0));
-  gripper::GripperState low;
-  ASSERT_EQ(world.gripper().read(low), gripper::GripperStatus::kOk);
+  interfaces::GripperState low;
+  ASSERT_EQ(world.gripper().read(low), interfaces::GripperStatus::kOk);
   EXPECT_LT(low.opening_rad, 1.2);                 // stopped by the bottle
   EXPECT_LT(std::abs(low.distal_rad[0]), 0.02);    // 300 mA: below the distal spring's preload
   close_on_bottle(world, 0.05, current(kHoldingCurrent_mA));
-  gripper::GripperState high;
-  ASSERT_EQ(world.gripper().read(high), gripper::GripperStatus::kOk);
+  interfaces::GripperState high;
+  ASSERT_EQ(world.gripper().read(high), interfaces::GripperStatus::kOk);
   EXPECT_GT(high.distal_rad[0], 0.05);              // wrapped around the bottle
   EXPECT_GT(high.distal_rad[1], 0.05);
 }
@@ -116,15 +116,15 @@ TEST(Gripper, BeltPullInMovesABottleFromTheFingertipsTowardsThePalm) {
   World world(bottle_scenario());
   close_on_bottle(world, 0.115, current(kHoldingCurrent_mA));
   const Eigen::Vector3d before = bottle_in_palm(world);
-  gripper::GripperCommand pull = current(kHoldingCurrent_mA);
+  interfaces::GripperCommand pull = current(kHoldingCurrent_mA);
   pull.belt_velocity_mm_s = {60.0, 60.0, 60.0, 60.0};
-  ASSERT_EQ(world.gripper().command(pull), gripper::GripperStatus::kOk);
-  gripper::GripperState state;
+  ASSERT_EQ(world.gripper().command(pull), interfaces::GripperStatus::kOk);
+  interfaces::GripperState state;
   double max_belt_current_mA = 0.0;
   const long steps = std::lround(1.0 / world.timestep_s());  // 1 s of pulling
   for (long i = 0; i < steps; ++i) {
     world.step();
-    ASSERT_EQ(world.gripper().read(state), gripper::GripperStatus::kOk);
+    ASSERT_EQ(world.gripper().read(state), interfaces::GripperStatus::kOk);
     for (double c : state.belt_current_mA) max_belt_current_mA = std::max(max_belt_current_mA, c);
   }
   const Eigen::Vector3d after = bottle_in_palm(world);
@@ -139,12 +139,12 @@ TEST(Gripper, BeltPullInMovesABottleFromTheFingertipsTowardsThePalm) {
 
 TEST(Gripper, FreeBeltsIntegrateTheirVelocity) {
   World world(testing::small_scenario());
-  gripper::GripperCommand command = current(0.0);
+  interfaces::GripperCommand command = current(0.0);
   command.belt_velocity_mm_s = {10.0, -20.0, 30.0, 0.0};
-  ASSERT_EQ(world.gripper().command(command), gripper::GripperStatus::kOk);
+  ASSERT_EQ(world.gripper().command(command), interfaces::GripperStatus::kOk);
   world.step_for(1.0);
-  gripper::GripperState state;
-  ASSERT_EQ(world.gripper().read(state), gripper::GripperStatus::kOk);
+  interfaces::GripperState state;
+  ASSERT_EQ(world.gripper().read(state), interfaces::GripperStatus::kOk);
   EXPECT_NEAR(state.belt_position_mm[0], 10.0, 0.1);
   EXPECT_NEAR(state.belt_position_mm[1], -20.0, 0.1);
   EXPECT_NEAR(state.belt_position_mm[2], 30.0, 0.1);

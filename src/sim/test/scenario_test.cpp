@@ -27,10 +27,10 @@ TEST(Scenario, DenseStorageHasTheTruckAndTwentyFourBottlesOnTheStoragePallet) {
   EXPECT_EQ(s.name, "dense_storage");
   EXPECT_TRUE(s.half_pallet_on_forks);
   ASSERT_EQ(s.pallets.size(), 1U);
-  EXPECT_EQ(s.pallets[0].type, PalletType::kEur);
+  EXPECT_EQ(s.pallets[0].geometry.name, "eur");
   ASSERT_EQ(s.goods.size(), 24U);
   for (const GoodsSpec& g : s.goods) {
-    EXPECT_EQ(g.type, GoodsType::kBottle);
+    EXPECT_EQ(g.shape.name, "bottle");
     EXPECT_DOUBLE_EQ(g.p_world_bottom.z(), 0.144);  // standing on the EUR pallet's deck
   }
 }
@@ -39,7 +39,7 @@ TEST(Scenario, UnknownGoodsModelNamesKeyAndLine) {
   const std::string e = error_of(kHead + testing::robot_block() + "objects:\n  - {type: keg, position: [1, 1, 0]}\n");
   EXPECT_NE(e.find("bad.yaml:9"), std::string::npos) << e;
   EXPECT_NE(e.find("objects[0].type"), std::string::npos) << e;
-  EXPECT_NE(e.find("unknown goods model 'keg'"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown goods type 'keg' (the catalogue has: bottle, can)"), std::string::npos) << e;
 }
 
 TEST(Scenario, UnknownPalletModelNamesKeyAndLine) {
@@ -110,7 +110,7 @@ TEST(Scenario, ObjectRadiusOverridesTheTypeAndIsRangeChecked) {
       testing::kRoot);
   ASSERT_EQ(s.goods.size(), 1U);
   EXPECT_DOUBLE_EQ(s.goods[0].shape.radius_m, 0.04);
-  EXPECT_DOUBLE_EQ(s.goods[0].shape.height_m, goods_shape(GoodsType::kBottle).height_m);
+  EXPECT_DOUBLE_EQ(s.goods[0].shape.height_m, s.catalog.goods_type("bottle").height_m);
   const std::string e = error_of(kHead + testing::robot_block() + "objects:\n  - {type: can, position: [1, 1, 0], radius: 0.5}\n");
   EXPECT_NE(e.find("objects[0].radius"), std::string::npos) << e;
   EXPECT_NE(e.find("expected 0.01 to 0.1 m, got 0.5"), std::string::npos) << e;

@@ -23,8 +23,8 @@ Scenario floor_scenario(bool noise, std::uint64_t seed = 11) {
 
 TEST(PalmCamera, RecoversTheFloorPlaneDistanceWithinTheNoiseModel) {
   World world(floor_scenario(true));
-  perception::DepthFrame frame;
-  ASSERT_EQ(world.palm_camera().capture(frame), perception::DepthCameraStatus::kOk);
+  interfaces::DepthFrame frame;
+  ASSERT_EQ(world.palm_camera().capture(frame), interfaces::DepthCameraStatus::kOk);
   const auto info = world.palm_camera().info();
   ASSERT_EQ(frame.cloud.width, info.width);
   ASSERT_EQ(frame.cloud.height, info.height);
@@ -73,9 +73,9 @@ TEST(PalmCamera, RenderedDepthEqualsTheRayCastReference) {
 
 TEST(PalmCamera, SameSeedSameCloud) {
   World a(floor_scenario(true, 5)), b(floor_scenario(true, 5));
-  perception::DepthFrame fa, fb;
-  ASSERT_EQ(a.palm_camera().capture(fa), perception::DepthCameraStatus::kOk);
-  ASSERT_EQ(b.palm_camera().capture(fb), perception::DepthCameraStatus::kOk);
+  interfaces::DepthFrame fa, fb;
+  ASSERT_EQ(a.palm_camera().capture(fa), interfaces::DepthCameraStatus::kOk);
+  ASSERT_EQ(b.palm_camera().capture(fb), interfaces::DepthCameraStatus::kOk);
   for (std::size_t i = 0; i < fa.cloud.size(); ++i) {
     ASSERT_EQ(fa.cloud.is_finite(i), fb.cloud.is_finite(i)) << i;
     if (fa.cloud.is_finite(i)) {
@@ -86,8 +86,8 @@ TEST(PalmCamera, SameSeedSameCloud) {
 
 TEST(Lidar, SeesTheHallWallsAtTheirDistance) {
   World world(testing::small_scenario());  // 8 x 8 m hall, truck at the centre
-  localization::LidarScan scan;
-  ASSERT_EQ(world.lidar().capture(scan), localization::LidarStatus::kOk);
+  interfaces::LidarScan scan;
+  ASSERT_EQ(world.lidar().capture(scan), interfaces::LidarStatus::kOk);
   const auto info = world.lidar().info();
   ASSERT_EQ(scan.range_m.size(), static_cast<std::size_t>(info.beams * info.azimuth_steps));
   // The horizontal beam closest to 0 degrees elevation, azimuth 180 degrees (behind the truck,

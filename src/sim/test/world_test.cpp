@@ -17,7 +17,7 @@ namespace {
 constexpr std::uint64_t kSeed = 20240605;
 
 // Sets the arm joints directly (no physics) and recomputes the poses.
-void set_arm(World& world, const robot::JointVector& q) {
+void set_arm(World& world, const JointVector& q) {
   const mjModel* m = world.model();
   mjData* d = world.data();
   for (int j = 0; j < 7; ++j) {
@@ -34,10 +34,10 @@ TEST(World, LinkPosesEqualForwardKinematicsAtRandomConfigurations) {
   robot::KinematicsData data(model);
   std::mt19937_64 rng(kSeed);
   std::cout << "seed " << kSeed << "\n";
-  const robot::JointVector lower = model.lower_limits(), upper = model.upper_limits();
+  const JointVector lower = model.lower_limits(), upper = model.upper_limits();
   int frames_checked = 0;
   for (int sample = 0; sample < 50; ++sample) {
-    robot::JointVector q(7);
+    JointVector q(7);
     for (int j = 0; j < 7; ++j) q[j] = std::uniform_real_distribution<double>(lower[j], upper[j])(rng);
     set_arm(world, q);
     robot::forward_kinematics(model, q, data);
@@ -75,9 +75,9 @@ TEST(World, PalmCameraMatchesTheOpticalFrameOfTheUrdf) {
 TEST(World, SameSeedSameStateAfterManySteps) {
   const Scenario scenario = testing::dense_storage_scenario();
   World a(scenario), b(scenario);
-  robot::ArmCommand command{.mode = robot::ArmCommandMode::kVelocity, .q = {}, .qd = robot::JointVector::Constant(7, 0.3)};
-  ASSERT_EQ(a.arm().command(command), robot::ArmStatus::kOk);
-  ASSERT_EQ(b.arm().command(command), robot::ArmStatus::kOk);
+  interfaces::ArmCommand command{.mode = interfaces::ArmCommandMode::kVelocity, .q = {}, .qd = JointVector::Constant(7, 0.3)};
+  ASSERT_EQ(a.arm().command(command), interfaces::ArmStatus::kOk);
+  ASSERT_EQ(b.arm().command(command), interfaces::ArmStatus::kOk);
   a.step_for(0.5);
   b.step_for(0.5);
   const mjModel* m = a.model();
@@ -128,7 +128,8 @@ TEST(World, GoodsAtRestFallAsleepWhereThePhysicsRestsThem) {
 // the sleepers before it reaches them, so they are never passed through.
 TEST(World, ADroppedBottleWakesTheSleepingBottlesItLandsOn) {
   Scenario scenario = testing::dense_storage_scenario();
-  scenario.goods.push_back({.name = "dropped", .type = GoodsType::kBottle, .shape = goods_shape(GoodsType::kBottle),
+  const catalog::GoodsGeometry shape = scenario.catalog.goods_type("bottle");
+  scenario.goods.push_back({.name = "dropped", .shape = shape,
                             .p_world_bottom = {3.0, 3.0, 0.0}, .where = "test"});
   Scenario awake_scenario = scenario;
   awake_scenario.sleep = false;
@@ -139,7 +140,6 @@ TEST(World, ADroppedBottleWakesTheSleepingBottlesItLandsOn) {
   // Lying along the row over goods 0 and 1 (0.1 m apart), 1 cm above their tops.
   const Eigen::Vector3d a = sleeping.T_world_body(scenario.goods[0].name).translation();
   const Eigen::Vector3d b = sleeping.T_world_body(scenario.goods[1].name).translation();
-  const GoodsShape shape = goods_shape(GoodsType::kBottle);
   Eigen::Isometry3d T_world_dropped = Eigen::Isometry3d::Identity();
   T_world_dropped.translation() = 0.5 * (a + b) + Eigen::Vector3d(0, 0, 0.5 * shape.height_m + shape.radius_m + 0.01);
   T_world_dropped.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), b - a).toRotationMatrix();
@@ -158,28 +158,28 @@ TEST(World, ADroppedBottleWakesTheSleepingBottlesItLandsOn) {
 
 TEST(World, ArmHoldsAPositionCommandAgainstGravity) {
   World world(testing::small_scenario());
-  robot::ArmState state;
-  ASSERT_EQ(world.arm().read(state), robot::ArmStatus::kOk);
-  robot::JointVector target = state.q;
+  interfaces::ArmState state;
+  ASSERT_EQ(world.arm().read(state), interfaces::ArmStatus::kOk);
+  JointVector target = state.q;
   target[1] += 0.3;
   target[3] -= 0.2;
-  ASSERT_EQ(world.arm().command({.mode = robot::ArmCommandMode::kPosition, .q = target, .qd = {}}), robot::ArmStatus::kOk);
+  ASSERT_EQ(world.arm().command({.mode = interfaces::ArmCommandMode::kPosition, .q = target, .qd = {}}), interfaces::ArmStatus::kOk);
   world.step_for(2.0);
-  ASSERT_EQ(world.arm().read(state), robot::ArmStatus::kOk);
+  ASSERT_EQ(world.arm().read(state), interfaces::ArmStatus::kOk);
   EXPECT_LT((state.q - target).cwiseAbs().maxCoeff(), 1e-3);
   EXPECT_LT(state.qd.cwiseAbs().maxCoeff(), 1e-2);
 }
 
 TEST(World, ArmFollowsAVelocityCommand) {
   World world(testing::small_scenario());
-  robot::ArmState start, end;
-  ASSERT_EQ(world.arm().read(start), robot::ArmStatus::kOk);
-  robot::JointVector qd = robot::JointVector::Zero(7);
+  interfaces::ArmState start, end;
+  ASSERT_EQ(world.arm().read(start), interfaces::ArmStatus::kOk);
+  JointVector qd = JointVector::Zero(7);
   qd[0] = 0.5;
   qd[6] = -1.0;
-  ASSERT_EQ(world.arm().command({.mode = robot::ArmCommandMode::kVelocity, .q = {}, .qd = qd}), robot::ArmStatus::kOk);
+  ASSERT_EQ(world.arm().command({.mode = interfaces::ArmCommandMode::kVelocity, .q = {}, .qd = qd}), interfaces::ArmStatus::kOk);
   world.step_for(1.0);
-  ASSERT_EQ(world.arm().read(end), robot::ArmStatus::kOk);
+  ASSERT_EQ(world.arm().read(end), interfaces::ArmStatus::kOk);
   EXPECT_NEAR(end.q[0] - start.q[0], 0.5, 0.02);
   EXPECT_NEAR(end.q[6] - start.q[6], -1.0, 0.02);
   EXPECT_NEAR(end.qd[0], 0.5, 0.01);

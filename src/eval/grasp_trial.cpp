@@ -1,0 +1,312 @@
+#include "apple/eval/grasp_trial.hpp"
+
+#include <fmt/core.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "apple/control/arm_controller.hpp"
+#include "apple/grasp/interval.hpp"
+#include "apple/gripper/grasp_executor.hpp"
+#include "apple/perception/detector.hpp"
+#include "apple/robot/kinematics.hpp"
+#include "apple/sim/world.hpp"
+#include "apple/skills/pick_recipes.hpp"
+
+namespace apple::eval {
+namespace {
+
+using skills::PhaseContext;
+using skills::PickPhase;
+
+constexpr double kFallenRad = 0.5;  // a bottle tilted more than this has fallen over
+
+/// The storage pallet of the default scenario with one bottle on it, the arm at the sensing pose.
+sim::Scenario trial_scenario(const std::filesystem::path& root, std::uint64_t seed, const Eigen::Vector2d& xy, double radius) {
+  const std::string text = fmt::format(
+      "name: grasp_trial\nseed: {}\n"
+      "robot:\n"
+      "  urdf: models/apple/apple_iiwa14.urdf\n"
+      "  mjcf: models/apple/apple_iiwa14_vf2.xml\n"
+      "  mjcf_actuation: models/apple/apple_iiwa14_vf2_actuation.xml\n"
+      "  initial_joint_positions: [-0.6, -1.2, 0.0, -0.8, 0.0, 1.9, 0.0]\n"
+      "truck: {{pose: [0, 0, 0], half_pallet: true}}\n"
+      "hall: {{size: [8, 8]}}\n"
+      "pallets:\n  - {{name: storage, type: eur, pose: [0.55, -1.25, 0.0]}}\n"
+      "objects:\n  - {{name: bottle, type: bottle, position: [{:.6f}, {:.6f}, 0.144], radius: {:.6f}}}\n",
+      seed, xy.x(), xy.y(), radius);
+  return sim::load_scenario(ConfigNode::parse(text, "grasp_trial.yaml"), root);
+}
+
+double tilt_of(const sim::World& world) {
+  return std::acos(std::clamp(world.T_world_body("bottle").linear()(2, 2), -1.0, 1.0));
+}
+
+/// Drives the arm and gripper of `world` with one controller and executor, a tick per control period.
+class TrialRig {
+ public:
+  TrialRig(sim::World& world, const robot::Model& model, const skills::PickPlaceConfig& skill, const gripper::GraspExecutorConfig& grasp)
+      : world_(world),
+        model_(model),
+        skill_(skill),
+        geometry_(skills::resolve_pick_geometry(model, world.scenario().catalog, skill)),
+        controller_(model, {.period = skill.motion.control_period_s}),
+        executor_(grasp),
+        kinematics_(model),
+        steps_per_tick_(static_cast<int>(std::lround(skill.motion.control_period_s / world.timestep_s()))),
+        qd_max_(model.velocity_limits()) {
+    executor_.open();
+  }
+
+  enum class Move : std::uint8_t { kReached, kBlocked, kTimeout };
+
+  /// A recipe's stack until `done(tick result)` or `timeout_s`; false on a timeout or a bad task.
+  template <typename Done>
+  bool run(skills::PhaseStack stack, double timeout_s, Done done) {
+    move_ = stack.move;
+    controller_.load(std::move(stack.tasks));
+    const double end_s = world_.time_s() + timeout_s;
+    while (world_.time_s() < end_s) {
+      const control::ArmTickResult& r = controller_.tick(arm_.q);
+      if (r.status == control::TickStatus::kBadTask) return false;
+      if (done(r)) return true;
+      tick(r.qdot);
+    }
+    return false;
+  }
+
+  /// The trial's own move: the palm to the pose `T_goal` (base frame), position and orientation with
+  /// `dynamics` on level 1 over the skill's safety level, the working posture below. kReached within
+  /// `tolerance_m` and 3 × that in rad (per metre); kBlocked when the palm, short of that, has moved
+  /// less than 1 mm in the last 0.2 s (pressed against the object, or held by a joint limit).
+  Move move_palm(const PhaseContext& context, const Eigen::Isometry3d& T_goal, control::TaskDynamics dynamics, double tolerance_m,
+                 double timeout_s) {
+    control::TaskStack stack = skills::safety_tasks(context, true, false);
+    const control::LinkPoint origin{geometry_.palm_link, Eigen::Vector3d::Zero()};
+    stack.add(std::make_unique<control::PointPosition>(origin, T_goal.translation()), 1, dynamics);
+    stack.add(std::make_unique<control::FrameOrientation>(geometry_.palm_link, T_goal.linear()), 1, dynamics);
+    stack.add(std::make_unique<control::Posture>(skill_.motion.q_work), 2, {.gain = skill_.motion.posture_gain});
+    Eigen::Vector3d p_window = T_base_palm().translation();
+    double window_s = world_.time_s();
+    Move result = Move::kTimeout;
+    run({.tasks = std::move(stack), .move = std::nullopt}, timeout_s, [&](const control::ArmTickResult&) {
+      const Eigen::Isometry3d T = T_base_palm();
+      const double angle = Eigen::AngleAxisd(T.linear().transpose() * T_goal.linear()).angle();
+      if ((T.translation() - T_goal.translation()).norm() < tolerance_m && angle < 3.0 * tolerance_m) {
+        result = Move::kReached;
+        return true;
+      }
+      if (world_.time_s() - window_s >= 0.2) {
+        if ((T.translation() - p_window).norm() < 0.001) {
+          result = Move::kBlocked;
+          return true;
+        }
+        p_window = T.translation();
+        window_s = world_.time_s();
+      }
+      return false;
+    });
+    return result;
+  }
+
+  /// Steps with the arm still for `seconds`, or until `stop` (called with the executor's tick) says so.
+  template <typename Stop>
+  void hold(double seconds, Stop stop) {
+    const double end_s = world_.time_s() + seconds;
+    while (world_.time_s() < end_s && !stop(grasp_tick_)) tick(JointVector::Zero(model_.dof()));
+  }
+
+  [[nodiscard]] const Eigen::Isometry3d& T_base_palm() {
+    robot::forward_kinematics(model_, arm_.q, kinematics_);
+    return kinematics_.T_root_link[static_cast<std::size_t>(geometry_.palm_link)];
+  }
+  [[nodiscard]] Eigen::Vector3d p_shoulder() {
+    robot::forward_kinematics(model_, arm_.q, kinematics_);
+    return kinematics_.T_root_link[static_cast<std::size_t>(geometry_.shoulder_link)].translation();
+  }
+  [[nodiscard]] bool read() {
+    return world_.arm().read(arm_) == interfaces::ArmStatus::kOk && world_.gripper().read(gripper_) == interfaces::GripperStatus::kOk;
+  }
+  [[nodiscard]] const robot::KinematicsData& kinematics() {
+    robot::forward_kinematics(model_, arm_.q, kinematics_);
+    return kinematics_;
+  }
+  [[nodiscard]] const skills::PickGeometry& geometry() const { return geometry_; }
+  [[nodiscard]] const std::optional<skills::MoveGoal>& move() const { return move_; }
+  [[nodiscard]] const interfaces::GripperState& gripper_state() const { return gripper_; }
+  gripper::GraspExecutor& executor() { return executor_; }
+  [[nodiscard]] const gripper::GraspTick& grasp_tick() const { return grasp_tick_; }
+  [[nodiscard]] bool driver_fault() const { return driver_fault_; }
+
+ private:
+  void tick(const JointVector& qd) {
+    grasp_tick_ = executor_.tick(world_.time_s(), gripper_);
+    interfaces::GripperCommand g = grasp_tick_.command;
+    if (grasp_tick_.phase == gripper::GraspPhase::kIdle) {  // keep the fingers open, as the skill does
+      g = {.mode = interfaces::OpeningMode::kPosition, .opening_current_mA = executor_.config().opening_current_mA, .opening_rad = 0.0,
+           .belt_velocity_mm_s = {}};
+    }
+    const interfaces::ArmCommand arm{.mode = interfaces::ArmCommandMode::kVelocity, .q = {}, .qd = qd.cwiseMax(-qd_max_).cwiseMin(qd_max_)};
+    if (world_.arm().command(arm) != interfaces::ArmStatus::kOk || world_.gripper().command(g) != interfaces::GripperStatus::kOk) {
+      driver_fault_ = true;
+    }
+    for (int i = 0; i < steps_per_tick_; ++i) world_.step();
+    if (!read()) driver_fault_ = true;
+  }
+
+  sim::World& world_;
+  const robot::Model& model_;
+  const skills::PickPlaceConfig& skill_;
+  skills::PickGeometry geometry_;
+  control::ArmController controller_;
+  gripper::GraspExecutor executor_;
+  robot::KinematicsData kinematics_;
+  int steps_per_tick_;
+  JointVector qd_max_;
+  interfaces::ArmState arm_;
+  interfaces::GripperState gripper_;
+  gripper::GraspTick grasp_tick_;
+  std::optional<skills::MoveGoal> move_;
+  bool driver_fault_ = false;
+};
+
+}  // namespace
+
+GraspTrialResult run_grasp_trial(const std::filesystem::path& root, std::uint64_t seed, const GraspTrialConfig& config,
+                                 const skills::PickPlaceConfig& skill) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  GraspTrialResult result;
+  result.radius_m = config.radius_min_m + 0.5 * (unit(rng) + 1.0) * (config.radius_max_m - config.radius_min_m);
+  const Eigen::Vector2d xy = config.nominal_xy + config.position_spread_m * Eigen::Vector2d(unit(rng), unit(rng));
+  result.offset_m = config.offset_m * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+  result.yaw_offset_rad = config.offset_rad * unit(rng);
+
+  sim::World world(trial_scenario(root, seed, xy, result.radius_m));
+  const robot::Model model = robot::Model::from_urdf_file(world.scenario().urdf);
+  gripper::GraspExecutorConfig grasp = skill.gripper;
+  if (!config.pull_in) grasp.belt_speed_mm_s = 0.0;
+  TrialRig rig(world, model, skill, grasp);
+  if (!rig.read()) {
+    result.failure = "driver";
+    return result;
+  }
+  rig.hold(0.3, [](const gripper::GraspTick&) { return false; });  // fingers open, goods settled
+
+  // Detect through the noisy palm camera at the sensing pose.
+  interfaces::DepthFrame frame;
+  if (world.palm_camera().capture(frame) != interfaces::DepthCameraStatus::kOk) {
+    result.failure = "camera";
+    return result;
+  }
+  perception::DetectorWorkspace workspace;
+  const perception::DetectionResult detection = perception::detect_objects(frame.cloud, frame.T_base_camera, skill.detector, workspace);
+  const perception::DetectedCylinder* seen = nullptr;
+  for (const perception::DetectedCylinder& c : detection.cylinders) {
+    if ((c.center.head<2>() - xy).norm() < 0.05) seen = &c;
+  }
+  if (seen == nullptr) {
+    result.failure = "not_detected";
+    return result;
+  }
+
+  // The target as the skill makes it, approached from the shoulder's side, alone on the deck.
+  const Cylinder object{.base = seen->center - 0.5 * seen->height * seen->axis, .axis = seen->axis, .radius = seen->radius, .height = seen->height};
+  Eigen::Vector3d to_shoulder = rig.p_shoulder() - seen->center;
+  to_shoulder.z() = 0.0;
+  const Eigen::Vector3d a = to_shoulder.normalized();  // axis to palm
+  const skills::PickTarget target = skills::make_pick_target(
+      object, seen->center, a, {.direction = a, .half_angle = skill.target.sector_half_angle_rad}, false, skill);
+  const skills::PickScene scene;
+  skills::PickPlaceConfig trial_skill = skill;
+  trial_skill.motion.lift_height_m = config.lift_m;
+  PhaseContext context{.geometry = rig.geometry(), .config = trial_skill, .scene = scene, .target = &target, .held = nullptr,
+                       .slot = std::nullopt, .T_base_palm = rig.T_base_palm(), .after_failure = false};
+
+  // The nominal palm pose as the skill aims: inside the shell by the aim, low in the interval,
+  // approach axis horizontal towards the axis, palm z up; then the offset.
+  const grasp::CylinderInterval& interval = target.interval;
+  const double rho = interval.inner_radius + skill.aim.inside;
+  const double z_grasp = interval.axial_low + skill.target.grasp_above_low_plane_m;
+  Eigen::Matrix3d R;
+  R.col(0) = -a;
+  R.col(2) = Eigen::Vector3d::UnitZ();
+  R.col(1) = R.col(2).cross(R.col(0));
+  Eigen::Isometry3d T_goal = Eigen::Isometry3d::Identity();
+  T_goal.linear() = Eigen::AngleAxisd(result.yaw_offset_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R;
+  T_goal.translation() = object.base + z_grasp * object.axis + rho * a + result.offset_m;
+  Eigen::Isometry3d T_pre = T_goal;
+  T_pre.translation() -= config.pre_grasp_back_m * T_goal.linear().col(0);
+
+  // The skill's pre-grasp move; then the trial's: turn to the disturbed orientation and come in along
+  // the approach axis (pressing against the bottle at the end, an offset towards it, is where a real
+  // palm would stop too).
+  const control::TaskDynamics approach{.gain = skill.motion.interval_gain, .max_rate = skill.motion.interval_max_rate};
+  const bool at_pre_grasp = rig.run(skills::pre_grasp_stack(context), config.approach_timeout_s, [&](const control::ArmTickResult& r) {
+    return skills::pre_grasp_reached(rig.kinematics(), *rig.move(), r.level_violation, skill.target);
+  });
+  if (!at_pre_grasp || rig.move_palm(context, T_pre, approach, 0.01, config.approach_timeout_s) == TrialRig::Move::kTimeout ||
+      rig.move_palm(context, T_goal, approach, 0.003, config.approach_timeout_s) == TrialRig::Move::kTimeout) {
+    result.failure = rig.driver_fault() ? "driver" : "approach_timeout";
+    return result;
+  }
+
+  // A bottle the approach pushed over is not the grasp's failure: reported apart.
+  if (tilt_of(world) > kFallenRad) {
+    result.failure = "knocked_over_in_approach";
+    return result;
+  }
+
+  // Smart grasp with the arm still.
+  const double grasp_start_s = world.time_s();
+  rig.executor().grasp();
+  rig.hold(skill.gripper.closing_timeout_s + skill.gripper.pull_in_timeout_s + 1.0, [](const gripper::GraspTick& t) {
+    return t.phase == gripper::GraspPhase::kHolding || t.phase == gripper::GraspPhase::kFailed;
+  });
+  const gripper::GraspTick& after_grasp = rig.grasp_tick();
+  result.tilt_after_grasp_rad = tilt_of(world);
+  if (after_grasp.phase != gripper::GraspPhase::kHolding) {
+    result.failure = after_grasp.phase == gripper::GraspPhase::kFailed ? std::string(gripper::to_string(after_grasp.failure)) : "grasp_timeout";
+    return result;
+  }
+  result.time_to_stable_s = world.time_s() - grasp_start_s;
+  result.enveloping = after_grasp.enveloping;
+  result.belt_travel_mm = after_grasp.belt_travel_mm;
+
+  // The skill's lift, then a hold: the bottle must come along with the palm.
+  // The bottle in the palm frame (ground truth) before and after: how far it slid along the palm's
+  // vertical axis, the held axis (a bottle settling between the pads, along the palm's x, is held
+  // all the same). The lift leaves the palm free to tilt within the held axis' cone, so world
+  // heights would blame a tilt on the grasp.
+  const auto p_palm_bottle = [&]() -> Eigen::Vector3d {
+    return ((world.T_world_base() * rig.T_base_palm()).inverse() * world.T_world_body("bottle")).translation();
+  };
+  const Eigen::Vector3d in_hand_before = p_palm_bottle();
+  const double z_palm_before = rig.T_base_palm().translation().z();
+  const skills::HeldObject held = skills::held_in_hand(object, rig.T_base_palm(), rig.geometry().fingers, rig.gripper_state().opening_rad);
+  context.held = &held;
+  context.T_base_palm = rig.T_base_palm();
+  rig.run(skills::lift_stack(context), skill.motion.move_timeout_s, [&](const control::ArmTickResult&) {
+    return skills::move_error(rig.kinematics(), *rig.move()) < skill.motion.move_tolerance_m;
+  });  // judged by the rises below
+  rig.hold(config.hold_s, [](const gripper::GraspTick& t) { return t.phase == gripper::GraspPhase::kFailed; });
+  const double palm_rise = rig.T_base_palm().translation().z() - z_palm_before;
+  result.slide_m = std::abs((p_palm_bottle() - in_hand_before).dot(rig.geometry().palm.vertical_axis));
+  if (rig.driver_fault()) {
+    result.failure = "driver";
+  } else if (rig.grasp_tick().phase != gripper::GraspPhase::kHolding) {
+    result.failure = std::string(gripper::to_string(rig.grasp_tick().failure));
+  } else if (palm_rise < config.min_lift_m) {
+    result.failure = "lift_not_reached";
+  } else if (result.slide_m > config.max_slide_m) {
+    result.failure = "slid_in_hand";
+  } else {
+    result.success = true;
+  }
+  return result;
+}
+
+}  // namespace apple::eval

@@ -1,0 +1,14 @@
+apple_add_library(skills
+  SOURCES targets.cpp pick_recipes.cpp cycle_planner.cpp pick_place.cpp
+  DEPS apple::core apple::catalog apple::interfaces apple::runtime apple::robot apple::control apple::grasp apple::gripper
+       apple::perception
+  PRIVATE_DEPS fmt::fmt)
+
+apple_add_test(skills_targets_test SOURCES test/targets_test.cpp DEPS apple::skills)
+apple_add_test(skills_state_machine_test SOURCES test/state_machine_test.cpp DEPS apple::skills)
+# Against the simulator, through the executive's loop.
+apple_add_test(skills_sim_pick_test SOURCES test/sim_pick_test.cpp DEPS apple::skills apple::executive apple::sim)
+apple_add_test(skills_robustness_test SOURCES test/robustness_test.cpp DEPS apple::skills apple::executive apple::sim)
+apple_add_test(skills_default_scenario_test SOURCES test/default_scenario_test.cpp DEPS apple::skills apple::executive apple::sim)
+apple_add_test(skills_tick_allocation_test SOURCES test/tick_allocation_test.cpp
+               DEPS apple::skills apple::executive apple::sim apple_allocation_counter)
