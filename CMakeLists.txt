@@ -64,3 +64,21 @@ if(APPLE_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 add_subdirectory(apps/apple)
+if(APPLE_BUILD_TESTS AND NOT APPLE_SANITIZERS)
+  add_subdirectory(tests/install)
+endif()
+
+# Install. The `apple` program and the libraries are installed by their helpers (AppleTargets.cmake).
+include(CMakePackageConfigHelpers)
+set(APPLE_INSTALL_CMAKEDIR "${CMAKE_INSTALL_LIBDIR}/cmake/apple")
+# Public headers; the allocation counter is test-only and not installed.
+install(DIRECTORY include/apple DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN allocation_counter.hpp EXCLUDE)
+# Data: an installed apple's data_root() is <prefix>/share/apple.
+install(DIRECTORY models scenarios DESTINATION ${CMAKE_INSTALL_DATADIR}/apple)
+# Package config: find_package(apple) gives apple::<name> for every library.
+install(EXPORT appleTargets NAMESPACE apple:: DESTINATION ${APPLE_INSTALL_CMAKEDIR})
+configure_package_config_file(cmake/appleConfig.cmake.in "${PROJECT_BINARY_DIR}/appleConfig.cmake"
+                              INSTALL_DESTINATION ${APPLE_INSTALL_CMAKEDIR})
+write_basic_package_version_file("${PROJECT_BINARY_DIR}/appleConfigVersion.cmake" COMPATIBILITY SameMinorVersion)
+install(FILES "${PROJECT_BINARY_DIR}/appleConfig.cmake" "${PROJECT_BINARY_DIR}/appleConfigVersion.cmake"
+        DESTINATION ${APPLE_INSTALL_CMAKEDIR})

@@ -7,7 +7,9 @@
 #include "benchmarks.hpp"
 
 int main(int argc, char** argv) {
-  for (const auto& entry : apple::bench::benchmark_table()) entry.add_cases();
+  for (const auto& entry : apple::bench::benchmark_table()) {
+    if (entry.add_cases != nullptr) entry.add_cases();  // measured sequences are `apple bench NAME` only
+  }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;
   benchmark::RunSpecifiedBenchmarks();

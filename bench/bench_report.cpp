@@ -1,21 +1,19 @@
 #include "bench_report.hpp"
 
+#include "apple/core/statistics.hpp"
+
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <fstream>
 #include <map>
+#include <stdexcept>
 #include <thread>
+#include <utility>
 
 namespace apple::bench {
 namespace {
-
-double percentile(std::vector<double> values, double fraction) {
-  std::sort(values.begin(), values.end());
-  const auto index = static_cast<std::size_t>(fraction * static_cast<double>(values.size() - 1) + 0.5);
-  return values[std::min(index, values.size() - 1)];
-}
 
 /// Collects the time per call of every repetition, keyed by benchmark name, in run order.
 class CollectingReporter final : public benchmark::BenchmarkReporter {
@@ -23,8 +21,13 @@ class CollectingReporter final : public benchmark::BenchmarkReporter {
   bool ReportContext(const Context&) override { return true; }
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const auto& run : runs) {
-      if (run.run_type != Run::RT_Iteration || run.error_occurred) continue;
       const std::string name = run.run_name.function_name;
+      if (run.error_occurred) {
+        // A case that stopped (SkipWithError: a solve or a driver call failed) fails the bench.
+        if (errors_.empty() || errors_.back().first != name) errors_.emplace_back(name, run.error_message);
+        continue;
+      }
+      if (run.run_type != Run::RT_Iteration) continue;
       if (samples_.find(name) == samples_.end()) order_.push_back(name);
       // Adjusted real time is per iteration in the benchmark's unit, nanoseconds here.
       samples_[name].push_back(run.GetAdjustedRealTime());
@@ -32,6 +35,7 @@ class CollectingReporter final : public benchmark::BenchmarkReporter {
   }
   std::vector<std::string> order_;
   std::map<std::string, std::vector<double>> samples_;
+  std::vector<std::pair<std::string, std::string>> errors_;  // (benchmark name, error message)
 };
 
 }  // namespace
@@ -60,6 +64,12 @@ Report run_cases(const std::string& bench_name, const RunOptions& options) {
   CollectingReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   benchmark::ClearRegisteredBenchmarks();
+  if (!reporter.errors_.empty()) {
+    std::string message = fmt::format("bench {}:", bench_name);
+    for (const auto& [name, error] : reporter.errors_) message += fmt::format(" {} failed: {};", name, error);
+    message.pop_back();
+    throw std::runtime_error(message);
+  }
 
   Report report{.bench = bench_name, .machine = machine_description(), .cases = {}};
   for (const auto& name : reporter.order_) {
@@ -69,6 +79,7 @@ Report run_cases(const std::string& bench_name, const RunOptions& options) {
                             .impl = name.substr(slash + 1),
                             .median_ns = percentile(samples, 0.5),
                             .p90_ns = percentile(samples, 0.9),
+                            .max_ns = percentile(samples, 1.0),
                             .n = static_cast<int>(samples.size())});
   }
   return report;
@@ -81,19 +92,20 @@ nlohmann::ordered_json to_json(const Report& report) {
                      {"impl", c.impl},
                      {"median_ns", c.median_ns},
                      {"p90_ns", c.p90_ns},
+                     {"max_ns", c.max_ns},
                      {"n", c.n}});
   }
   return nlohmann::ordered_json{{"bench", report.bench}, {"machine", report.machine}, {"cases", cases}};
 }
 
 std::string to_table(const Report& report) {
-  std::string text = fmt::format("{} on {}\n{:<28} {:<12} {:>12} {:>12} {:>9}\n", report.bench,
-                                 report.machine, "case", "impl", "median ns", "p90 ns", "x first");
+  std::string text = fmt::format("{} on {}\n{:<28} {:<16} {:>12} {:>12} {:>12} {:>9}\n", report.bench,
+                                 report.machine, "case", "impl", "median ns", "p90 ns", "max ns", "x first");
   std::map<std::string, double> first_median;
   for (const auto& c : report.cases) {
     const double reference = first_median.emplace(c.case_name, c.median_ns).first->second;
-    text += fmt::format("{:<28} {:<12} {:>12.1f} {:>12.1f} {:>9.2f}\n", c.case_name, c.impl,
-                        c.median_ns, c.p90_ns, c.median_ns / reference);
+    text += fmt::format("{:<28} {:<16} {:>12.1f} {:>12.1f} {:>12.1f} {:>9.2f}\n", c.case_name, c.impl,
+                        c.median_ns, c.p90_ns, c.max_ns, c.median_ns / reference);
   }
   return text;
 }

@@ -18,7 +18,8 @@ struct CaseResult {
   std::string impl;
   double median_ns = 0.0;  // median over repetitions of the mean time per call
   double p90_ns = 0.0;     // 90th percentile over repetitions
-  int n = 0;               // repetitions measured
+  double max_ns = 0.0;     // the slowest repetition (the slowest call, for a measured sequence)
+  int n = 0;               // repetitions measured (calls, for a measured sequence)
 };
 
 struct Report {

@@ -6,13 +6,16 @@ void add_kinematics_cases();
 void add_detect_cases();
 void add_hqp_cases();
 void add_sim_cases();
+Report measure_mission(const RunOptions& options);
 
 std::vector<BenchmarkEntry> benchmark_table() {
   return {
-      {"kinematics", "iiwa 14 link poses + tool Jacobian: apple vs orocos-kdl", &add_kinematics_cases},
-      {"detect", "Algorithm 1 on a 640x480 depth frame: apple vs PCL 1.13", &add_detect_cases},
-      {"hqp", "hierarchical QP on arm stacks, cold and warm: apple vs plain cascade vs oracle", &add_hqp_cases},
-      {"sim", "default scenario: physics real-time factor, palm depth frame (render vs mj_ray), lidar scan", &add_sim_cases},
+      {"kinematics", "iiwa 14 link poses + tool Jacobian: apple vs orocos-kdl", &add_kinematics_cases, nullptr},
+      {"detect", "Algorithm 1 on a 640x480 depth frame: apple vs PCL 1.13", &add_detect_cases, nullptr},
+      {"hqp", "hierarchical QP on arm stacks, cold and warm: apple vs plain cascade vs oracle", &add_hqp_cases, nullptr},
+      {"sim", "default scenario: physics real-time factor, palm depth frame (render vs mj_ray), lidar scan", &add_sim_cases, nullptr},
+      {"mission", "the pick-and-place skill's control tick per phase on the default scenario, planning off the tick", nullptr,
+       &measure_mission},
   };
 }
 

@@ -11,6 +11,7 @@
 // start with many distance rows violated at once (about 20 active-set steps), the worst case.
 
 #include <benchmark/benchmark.h>
+#include <fmt/core.h>
 
 #include <algorithm>
 #include <cmath>
@@ -41,7 +42,8 @@ constexpr int kStarts = 5;
 
 Stacks record_grasp_stacks() {
   const robot::Model model = robot::Model::from_urdf_file(kUrdfPath);
-  const apple::testing::GraspScene scene = apple::testing::grasp_scene();
+  const apple::testing::GraspScene scene =
+      apple::testing::grasp_scene(model, catalog::load_catalog(std::string(APPLE_SOURCE_ROOT) + "/models/apple/catalog.yaml"));
   control::ArmController controller(model, {.period = kDt});
   apple::testing::add_scene_safety(controller, scene, 0);
   apple::testing::add_scene_interval(controller, scene, model.link_index("palm"), 1);
@@ -77,10 +79,19 @@ void add_stack_cases(const std::string& name, const std::shared_ptr<const Stacks
     add_case(case_name, "apple", [stacks, n, max_rows, max_levels, warm](benchmark::State& state) {
       hqp::HqpWorkspace workspace(n, max_rows, max_levels);
       const hqp::SolveOptions options{.warm_start = warm};
-      (void)hqp::solve(stacks->back(), workspace, options);  // fills the warm start
+      // Fills the warm start. A stack the solver does not solve would time a different path.
+      if (const hqp::HqpStatus status = hqp::solve(stacks->back(), workspace, options).status;
+          status != hqp::HqpStatus::kSolved) {
+        state.SkipWithError(fmt::format("warm-up solve: {}", hqp::to_string(status)).c_str());
+        return;
+      }
       std::size_t i = 0;
       for (auto _ : state) {
         const hqp::HqpResult& result = hqp::solve((*stacks)[i], workspace, options);
+        if (result.status != hqp::HqpStatus::kSolved) {
+          state.SkipWithError(fmt::format("solve of stack {}: {}", i, hqp::to_string(result.status)).c_str());
+          break;
+        }
         benchmark::DoNotOptimize(result.x.data());
         benchmark::ClobberMemory();
         i = (i + 1) % stacks->size();

@@ -42,7 +42,12 @@ void add_sim_cases() {
   add_case("palm_depth_frame", "apple", [world](benchmark::State& state) {
     interfaces::DepthFrame frame;
     for (auto _ : state) {
-      benchmark::DoNotOptimize(world->palm_camera().capture(frame));
+      const interfaces::DepthCameraStatus status = world->palm_camera().capture(frame);
+      if (status != interfaces::DepthCameraStatus::kOk) {
+        state.SkipWithError(fmt::format("palm camera capture: {}", interfaces::to_string(status)).c_str());
+        break;
+      }
+      benchmark::DoNotOptimize(frame.cloud.x.data());
     }
   });
   // The reference: the same 640 x 480 depth image by one mj_ray per pixel (no noise).
@@ -70,7 +75,14 @@ void add_sim_cases() {
   });
   add_case("lidar_scan_32x360", "apple", [world](benchmark::State& state) {
     interfaces::LidarScan scan;
-    for (auto _ : state) benchmark::DoNotOptimize(world->lidar().capture(scan));
+    for (auto _ : state) {
+      const interfaces::LidarStatus status = world->lidar().capture(scan);
+      if (status != interfaces::LidarStatus::kOk) {
+        state.SkipWithError(fmt::format("lidar capture: {}", interfaces::to_string(status)).c_str());
+        break;
+      }
+      benchmark::DoNotOptimize(scan.range_m.data());
+    }
   });
 }
 

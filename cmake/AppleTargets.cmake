@@ -12,26 +12,38 @@ function(_apple_common target)
   endif()
 endfunction()
 
+# Installs a library and exports it as apple::NAME (appleTargets: see the top-level CMakeLists.txt).
+function(_apple_install_library target name)
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${name})
+  install(TARGETS ${target} EXPORT appleTargets)
+endfunction()
+
 # apple_add_library(NAME SOURCES ... DEPS ...): library apple_NAME, alias apple::NAME, public headers
-# in include/apple/NAME.
+# in include/apple/NAME, installed and exported. Its users get C++20 (cxx_std_20) with its headers.
 function(apple_add_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(apple_${name} ${ARG_SOURCES})
   add_library(apple::${name} ALIAS apple_${name})
-  target_include_directories(apple_${name} PUBLIC "${PROJECT_SOURCE_DIR}/include"
+  target_include_directories(apple_${name} PUBLIC "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>"
+                                                  "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>"
                                            PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
   target_link_libraries(apple_${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  target_compile_features(apple_${name} PUBLIC cxx_std_20)
   _apple_common(apple_${name})
+  _apple_install_library(apple_${name} ${name})
 endfunction()
 
 # apple_add_interface_library(NAME DEPS ...): header-only library apple_NAME, alias apple::NAME,
-# public headers in include/apple/NAME.
+# public headers in include/apple/NAME, installed and exported.
 function(apple_add_interface_library name)
   cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
   add_library(apple_${name} INTERFACE)
   add_library(apple::${name} ALIAS apple_${name})
-  target_include_directories(apple_${name} INTERFACE "${PROJECT_SOURCE_DIR}/include")
+  target_include_directories(apple_${name} INTERFACE "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>"
+                                                     "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>")
   target_link_libraries(apple_${name} INTERFACE ${ARG_DEPS})
+  target_compile_features(apple_${name} INTERFACE cxx_std_20)
+  _apple_install_library(apple_${name} ${name})
 endfunction()
 
 # apple_add_test(NAME SOURCES ... DEPS ...): a GoogleTest executable registered with CTest.
@@ -48,11 +60,15 @@ function(apple_add_test name)
   set_tests_properties(${name} PROPERTIES TIMEOUT 600)
 endfunction()
 
-# apple_add_executable(NAME SOURCES ... DEPS ...)
+# apple_add_executable(NAME SOURCES ... DEPS ...): the `apple` program is installed to bin (not
+# exported: nothing links it); other programs (apple_benchmarks) stay in the build tree.
 function(apple_add_executable name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS})
   target_compile_definitions(${name} PRIVATE APPLE_SOURCE_ROOT="${APPLE_SOURCE_ROOT}")
   _apple_common(${name})
+  if(name STREQUAL "apple")
+    install(TARGETS ${name})
+  endif()
 endfunction()

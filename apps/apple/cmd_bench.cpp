@@ -25,9 +25,9 @@ void add_bench_command(CLI::App& app, int& exit_code) {
     sub->add_option("--repetitions", options->repetitions, "Samples per case (default 30)")
         ->check(CLI::Range(3, 10000));
     sub->callback([&exit_code, entry, options] {
-      entry.add_cases();
-      const auto report = apple::bench::run_cases(
-          entry.name, {.repetitions = options->repetitions, .min_seconds_per_repetition = 0.02});
+      const apple::bench::RunOptions run{.repetitions = options->repetitions, .min_seconds_per_repetition = 0.02};
+      if (entry.add_cases != nullptr) entry.add_cases();
+      const auto report = entry.measure != nullptr ? entry.measure(run) : apple::bench::run_cases(entry.name, run);
       if (options->json) {
         fmt::print("{}\n", apple::bench::to_json(report).dump(2));
       } else {

@@ -1,5 +1,6 @@
 // apple detect CLOUD.pcd: Algorithm 1 on one depth cloud.
-// apple detect-pallet CLOUD.pcd: a pallet front seen from the truck (type, pose, fork pockets).
+// apple detect-pallet CLOUD.pcd: a pallet front seen from the truck (which of the catalogue's
+// pallets and which side, pose, fork pockets).
 // apple eval detect: the detector's accuracy on generated scenes with ground truth.
 
 #include <CLI/CLI.hpp>
@@ -8,10 +9,13 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 #include <string>
 
+#include "apple/catalog/catalog.hpp"
 #include "apple/core/config.hpp"
+#include "apple/core/data_root.hpp"
 #include "apple/core/se3.hpp"
 #include "apple/perception/detector.hpp"
 #include "apple/perception/evaluation.hpp"
@@ -107,17 +111,24 @@ void add_detect_command(CLI::App& app, int& exit_code) {
 }
 
 void add_detect_pallet_command(CLI::App& app, int& exit_code) {
-  auto* cmd = app.add_subcommand("detect-pallet", "Find a EUR or half pallet front in a PCD cloud from the truck");
+  auto* cmd = app.add_subcommand("detect-pallet", "Find the front of one of the catalogue's pallets in a PCD cloud from the truck");
   auto* cloud_path = cmd->add_option("cloud", "PCD file (organized or not)")->required()->check(CLI::ExistingFile);
   auto* pose = cmd->add_option("--T-world-camera", "Sensor pose \"x y z qx qy qz qw\" (world z up, floor at "
                                                    "z = 0); without it the cloud is taken to be in the world frame");
+  auto* catalog_path = cmd->add_option("--catalog", "Catalogue of the known pallets (default: models/apple/catalog.yaml "
+                                                    "of the data root, see data_root)")
+                           ->check(CLI::ExistingFile);
   auto* json = cmd->add_flag("--json")->description("Print one JSON object instead of text");
-  cmd->callback([&exit_code, cloud_path, pose, json] {
+  cmd->callback([&exit_code, cloud_path, pose, catalog_path, json] {
+    const std::filesystem::path catalog_file = catalog_path->count() > 0
+                                                   ? std::filesystem::path(catalog_path->as<std::string>())
+                                                   : data_root() / "models" / "apple" / "catalog.yaml";
+    const catalog::Catalog catalog = catalog::load_catalog(catalog_file);
     const Eigen::Isometry3d T_world_camera = pose->count() > 0
                                                  ? parse_pose_xyz_quat(pose->as<std::string>())
                                                  : Eigen::Isometry3d::Identity();
     const auto cloud = perception::read_pcd(cloud_path->as<std::string>());
-    const auto r = perception::detect_pallet(cloud, T_world_camera);
+    const auto r = perception::detect_pallet(cloud, T_world_camera, catalog.pallets);
     const bool found = r.status == perception::PalletStatus::kFound;
     if (json->count() > 0) {
       nlohmann::json out{{"status", perception::to_string(r.status)}, {"valid_points", r.valid_points},
@@ -127,7 +138,8 @@ void add_detect_pallet_command(CLI::App& app, int& exit_code) {
         out["floor"] = {{"normal", to_json(r.floor.normal)}, {"offset_m", r.floor.offset}};
       }
       if (found) {
-        out["type"] = perception::to_string(r.type);
+        out["pallet"] = r.model.pallet;
+        out["side"] = r.model.long_side ? "long" : "short";
         out["pose"] = {{"x", r.pose.x}, {"y", r.pose.y}, {"yaw", r.pose.yaw}};
         out["center_xy"] = {r.center_xy.x(), r.center_xy.y()};
         out["face_width_m"] = r.face_width;
@@ -149,7 +161,7 @@ void add_detect_pallet_command(CLI::App& app, int& exit_code) {
                  perception::to_string(r.status));
       if (found) {
         fmt::print(": {} at ({:.3f}, {:.3f}) m, yaw {:.2f} deg, face {:.3f} m wide, centre ({:.3f}, {:.3f}) m\n",
-                   perception::to_string(r.type), r.pose.x, r.pose.y, r.pose.yaw * 180.0 / std::numbers::pi, r.face_width,
+                   perception::face_name(r.model), r.pose.x, r.pose.y, r.pose.yaw * 180.0 / std::numbers::pi, r.face_width,
                    r.center_xy.x(), r.center_xy.y());
         for (const auto& p : r.pockets) {
           fmt::print("  pocket at ({:.3f}, {:.3f}, {:.3f}) m, {:.0f} mm wide\n", p.center.x(), p.center.y(),

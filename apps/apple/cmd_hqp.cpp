@@ -35,7 +35,7 @@ double median_solve_ns(const hqp::Stack& stack, hqp::HqpWorkspace& workspace, co
     const auto start = std::chrono::steady_clock::now();
     const hqp::HqpResult& result = hqp::solve(stack, workspace, options);
     const auto stop = std::chrono::steady_clock::now();
-    if (result.status == hqp::HqpStatus::bad_input) break;
+    if (result.status == hqp::HqpStatus::kBadInput) break;
     times.push_back(std::chrono::duration<double, std::nano>(stop - start).count());
   }
   if (times.empty()) return 0.0;
@@ -58,7 +58,7 @@ int run_solve(const SolveOptionsCli& cli) {
   const double warm_ns = median_solve_ns(stack, workspace, {.warm_start = true}, cli.repeat);
   const hqp::HqpResult& result = hqp::solve(stack, workspace, {.warm_start = false});
 
-  if (result.status == hqp::HqpStatus::bad_input) {
+  if (result.status == hqp::HqpStatus::kBadInput) {
     const auto level = static_cast<std::size_t>(std::max(result.bad.level, 0));
     const std::string where =
         result.bad.level < 0 ? std::string("the stack")
@@ -106,13 +106,13 @@ int run_solve(const SolveOptionsCli& cli) {
     fmt::print("levels:\n");
     for (std::size_t p = 0; p < stack.levels.size(); ++p) {
       int active = 0;
-      for (const hqp::RowState s : result.active_set(static_cast<int>(p))) active += s != hqp::RowState::inactive ? 1 : 0;
+      for (const hqp::RowState s : result.active_set(static_cast<int>(p))) active += s != hqp::RowState::kInactive ? 1 : 0;
       fmt::print("  {:<12} violation {:.9g}  ({} of {} rows active)\n", label(file.level_names, p, "level"),
                  result.violation[p], active, stack.levels[p].rows());
     }
     fmt::print("time per solve (median of {}): cold {:.0f} ns, warm {:.0f} ns\n", cli.repeat, cold_ns, warm_ns);
   }
-  return result.status == hqp::HqpStatus::solved ? kExitOk : kExitNotFound;
+  return result.status == hqp::HqpStatus::kSolved ? kExitOk : kExitNotFound;
 }
 
 }  // namespace

@@ -159,6 +159,7 @@ int run(const RunOptions& options) {
 
   nlohmann::json summary;
   summary["scenario"] = scenario.name;
+  summary["data_root"] = std::filesystem::absolute(root).lexically_normal().string();
   summary["status"] = run_status;
   summary["done_reason"] = skills::to_string(skill.done_reason());
   summary["sim_time_s"] = world.time_s();

@@ -9,6 +9,8 @@ class App;
 namespace apple::cli {
 
 void add_run_command(CLI::App& app, int& exit_code);
+/// `apple config [FILE] [--doc]`: the skill configuration, checked, or its reference.
+void add_config_command(CLI::App& app, int& exit_code);
 /// `apple hqp solve FILE`: solves a stack file (docs/hqp.md).
 void add_hqp_command(CLI::App& app, int& exit_code);
 void add_bench_command(CLI::App& app, int& exit_code);

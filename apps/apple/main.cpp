@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
 
   int exit_code = apple::cli::kExitOk;
   apple::cli::add_run_command(app, exit_code);
+  apple::cli::add_config_command(app, exit_code);
   apple::cli::add_hqp_command(app, exit_code);
   apple::cli::add_detect_command(app, exit_code);
   apple::cli::add_detect_pallet_command(app, exit_code);

@@ -142,13 +142,13 @@ const ArmTickResult& ArmController::tick(const JointVector& q) {
   const hqp::HqpResult& solved = hqp::solve(stack_, *workspace_, config_.solve);
   result_.iterations = solved.iterations;
   result_.bad_task = {};
-  if (solved.status == hqp::HqpStatus::bad_input) {
+  if (solved.status == hqp::HqpStatus::kBadInput) {
     result_.status = TickStatus::kBadTask;
     result_.bad_task = find_bad_task(solved.bad);
     result_.qdot.setZero();
     return result_;
   }
-  result_.status = solved.status == hqp::HqpStatus::solved ? TickStatus::kOk : TickStatus::kMaxIterations;
+  result_.status = solved.status == hqp::HqpStatus::kSolved ? TickStatus::kOk : TickStatus::kMaxIterations;
   for (int j = 0; j < model_.dof(); ++j) result_.qdot[j] = solved.x[static_cast<std::size_t>(j)];
   for (std::size_t p = 0; p < result_.level_violation.size(); ++p) result_.level_violation[p] = solved.violation[p];
   return result_;

@@ -1,4 +1,6 @@
 # Evaluations in simulation behind `apple eval`: randomized grasp trials.
-apple_add_library(eval SOURCES grasp_trial.cpp DEPS apple::skills apple::sim PRIVATE_DEPS fmt::fmt)
+apple_add_library(eval SOURCES grasp_trial.cpp
+  DEPS apple::core apple::robot apple::control apple::grasp apple::gripper apple::perception apple::skills apple::sim
+  PRIVATE_DEPS fmt::fmt)
 
 apple_add_test(eval_grasp_trial_test SOURCES test/grasp_trial_test.cpp DEPS apple::eval)

@@ -138,7 +138,7 @@ struct DenseRows {
 
 DenseRows dense_rows(const Stack& stack) {
   const BadInput bad = validate(stack);
-  if (bad.reason != BadInputReason::none) {
+  if (bad.reason != BadInputReason::kNone) {
     throw std::invalid_argument("solve_reference: bad stack at level " + std::to_string(bad.level) +
                                 ", row " + std::to_string(bad.row));
   }

@@ -25,7 +25,7 @@ double bound_of(const Impl& w, int r) { return w.side[r] == kUpper ? w.hi[r] : w
 double target_of(const Impl& w, int r) { return is_equality(w, r) ? w.lo[r] : bound_of(w, r); }
 
 /// Rows a step moves: those neither held in W nor implied by it (a_r d is zero for those).
-bool moves_with_step(Role role) { return role == Role::inactive || role == Role::objective; }
+bool moves_with_step(Role role) { return role == Role::kInactive || role == Role::kObjective; }
 
 void givens(double a, double b, double& c, double& s, double& r) {
   r = std::sqrt(a * a + b * b);
@@ -54,8 +54,8 @@ class Cascade {
  public:
   explicit Cascade(Impl& workspace) : w(workspace) {}
 
-  /// Solves the loaded stack and writes the result, x included; returns the status (solved or
-  /// max_iterations).
+  /// Solves the loaded stack and writes the result, x included; returns the status (kSolved or
+  /// kMaxIterations).
   HqpStatus run(bool warm, const SolveOptions& options);
 
  private:
@@ -168,7 +168,7 @@ bool Cascade<kStride>::add_to_working_set(int r, Role new_role) {
   w.w_row[static_cast<std::size_t>(k)] = r;
   ++w.k;
   w.role[static_cast<std::size_t>(r)] = new_role;
-  if (new_role == Role::active) ++w.active_in_w;
+  if (new_role == Role::kActive) ++w.active_in_w;
   return true;
 }
 
@@ -176,8 +176,8 @@ bool Cascade<kStride>::add_to_working_set(int r, Role new_role) {
 template <int kStride>
 void Cascade<kStride>::remove_from_working_set(int j) {
   const auto row = static_cast<std::size_t>(w.w_row[static_cast<std::size_t>(j)]);
-  if (w.role[row] == Role::active) --w.active_in_w;
-  w.role[row] = Role::inactive;
+  if (w.role[row] == Role::kActive) --w.active_in_w;
+  w.role[row] = Role::kInactive;
   for (int c = j; c + 1 < w.k; ++c) {
     for (int i = 0; i <= c + 1; ++i) r_at(w, i, c) = r_at(w, i, c + 1);
     w.w_row[static_cast<std::size_t>(c)] = w.w_row[static_cast<std::size_t>(c + 1)];
@@ -205,7 +205,7 @@ template <int kStride>
 int Cascade<kStride>::collect_objective(int p) {
   int count = 0;
   for (int r = w.row_offset[p]; r < w.row_offset[p + 1]; ++r) {
-    if (w.role[r] == Role::objective) w.s_row[static_cast<std::size_t>(count++)] = r;
+    if (w.role[r] == Role::kObjective) w.s_row[static_cast<std::size_t>(count++)] = r;
   }
   return count;
 }
@@ -325,7 +325,7 @@ Block Cascade<kStride>::ratio_test(int end_row, double tolerance) {
     }
     const double s = row_dot(r, w.d);
     w.slope[r] = s;
-    if (role != Role::inactive) continue;
+    if (role != Role::kInactive) continue;
     const double negligible = negligible_per_norm * w.row_norm[r] + 1e-300;
     const double v = w.value[r];
     double alpha = 1.0;
@@ -361,7 +361,7 @@ bool Cascade<kStride>::fix_objective_signs(int p, double tolerance) {
   int worst = -1;
   double worst_amount = tolerance;
   for (int r = w.row_offset[p]; r < w.row_offset[p + 1]; ++r) {
-    if (w.role[r] != Role::objective || is_equality(w, r)) continue;
+    if (w.role[r] != Role::kObjective || is_equality(w, r)) continue;
     const double v = w.value[r];
     const double amount = w.side[r] == kUpper ? w.hi[r] - v : v - w.lo[r];
     if (amount > worst_amount) {
@@ -376,7 +376,7 @@ bool Cascade<kStride>::fix_objective_signs(int p, double tolerance) {
   } else if (w.side[worst] == kLower && v > w.hi[worst] + tolerance) {
     w.side[worst] = kUpper;
   } else {
-    w.role[worst] = Role::inactive;
+    w.role[worst] = Role::kInactive;
   }
   return true;
 }
@@ -416,7 +416,7 @@ bool Cascade<kStride>::release_constraint(int p, bool regularisation, double tol
   double worst_amount = 10.0 * tolerance * (1.0 + g_norm);
   for (int j = 0; j < w.k; ++j) {
     const int r = w.w_row[static_cast<std::size_t>(j)];
-    if (w.role[r] != Role::active) continue;
+    if (w.role[r] != Role::kActive) continue;
     // min f s.t. a x <= ub needs grad f = -mu a with mu >= 0, so lambda <= 0 at an upper bound.
     const double amount = w.side[r] == kUpper ? lambda[j] : -lambda[j];
     if (amount > worst_amount) {
@@ -443,19 +443,19 @@ void Cascade<kStride>::rebuild_working_set() {
   int releasable = 0;
   for (int j = 0; j < w.k; ++j) {
     const int r = w.w_row[static_cast<std::size_t>(j)];
-    if (w.role[r] == Role::active) w.releasable[static_cast<std::size_t>(releasable++)] = r;
+    if (w.role[r] == Role::kActive) w.releasable[static_cast<std::size_t>(releasable++)] = r;
   }
   q_matrix().setIdentity();
   w.k = 0;
   w.active_in_w = 0;
   for (int r = 0; r < w.total_rows; ++r) {
-    if (w.role[r] == Role::frozen || w.role[r] == Role::implied) {
-      if (!add_to_working_set(r, Role::frozen)) w.role[r] = Role::implied;
+    if (w.role[r] == Role::kFrozen || w.role[r] == Role::kImplied) {
+      if (!add_to_working_set(r, Role::kFrozen)) w.role[r] = Role::kImplied;
     }
   }
   for (int i = 0; i < releasable; ++i) {
     const int r = w.releasable[static_cast<std::size_t>(i)];
-    if (!add_to_working_set(r, Role::active)) w.role[r] = Role::inactive;
+    if (!add_to_working_set(r, Role::kActive)) w.role[r] = Role::kInactive;
   }
 }
 
@@ -467,20 +467,20 @@ void Cascade<kStride>::freeze_level(int p, double tolerance) {
   const bool has_active = w.active_in_w > 0;
   for (int r = w.row_offset[p]; r < w.row_offset[p + 1]; ++r) {
     w.warm_side[static_cast<std::size_t>(r)] = 0;
-    if (w.role[r] != Role::objective) continue;
+    if (w.role[r] != Role::kObjective) continue;
     if (is_equality(w, r) || std::abs(w.value[r] - bound_of(w, r)) > tolerance) {
       // A violated row: the next solve starts it in the objective (rows met at a bound are found
       // by the ratio test or seeded into W instead).
       if (!is_equality(w, r)) w.warm_side[static_cast<std::size_t>(r)] = static_cast<std::uint8_t>(1 + w.side[r]);
-      if (!add_to_working_set(r, Role::frozen)) {
+      if (!add_to_working_set(r, Role::kFrozen)) {
         // Held by W; if W holds active inequalities it may be held only through them.
-        w.role[r] = Role::implied;
+        w.role[r] = Role::kImplied;
         w.rebuild_pending = w.rebuild_pending || has_active;
       }
     }
   }
   for (int r = w.row_offset[p]; r < w.row_offset[p + 1]; ++r) {
-    if (w.role[r] == Role::objective && !add_to_working_set(r, Role::active)) w.role[r] = Role::inactive;
+    if (w.role[r] == Role::kObjective && !add_to_working_set(r, Role::kActive)) w.role[r] = Role::kInactive;
   }
 }
 
@@ -493,21 +493,21 @@ int Cascade<kStride>::start_level(int p, bool warm, double tolerance) {
     const double v = row_dot(r, w.x);
     w.value[r] = v;
     if (is_equality(w, r) || v > w.hi[r] + tolerance) {
-      w.role[r] = Role::objective;
+      w.role[r] = Role::kObjective;
       w.side[r] = kUpper;
     } else if (v < w.lo[r] - tolerance) {
-      w.role[r] = Role::objective;
+      w.role[r] = Role::kObjective;
       w.side[r] = kLower;
     } else if (warm && w.warm_side[static_cast<std::size_t>(r)] != 0) {
       // Any row may be in the objective (its residual is free); the bound must exist, as the
       // stack may have changed since.
-      w.role[r] = Role::objective;
+      w.role[r] = Role::kObjective;
       w.side[r] = static_cast<std::uint8_t>(w.warm_side[static_cast<std::size_t>(r)] - 1);
-      if (!std::isfinite(bound_of(w, r))) w.role[r] = Role::inactive;
+      if (!std::isfinite(bound_of(w, r))) w.role[r] = Role::kInactive;
     } else {
-      w.role[r] = Role::inactive;
+      w.role[r] = Role::kInactive;
     }
-    if (w.role[r] == Role::objective) ++objective;
+    if (w.role[r] == Role::kObjective) ++objective;
   }
   return objective;
 }
@@ -518,7 +518,7 @@ int Cascade<kStride>::start_level(int p, bool warm, double tolerance) {
 template <int kStride>
 void Cascade<kStride>::seed_working_set(int p, double tolerance) {
   for (int r = 0; r < w.row_offset[p]; ++r) {
-    if (w.warm_active_level[static_cast<std::size_t>(r)] != p || w.role[r] != Role::inactive) continue;
+    if (w.warm_active_level[static_cast<std::size_t>(r)] != p || w.role[r] != Role::kInactive) continue;
     const double v = w.value[r];
     if (std::abs(v - w.hi[r]) <= tolerance) {
       w.side[r] = kUpper;
@@ -527,7 +527,7 @@ void Cascade<kStride>::seed_working_set(int p, double tolerance) {
     } else {
       continue;
     }
-    (void)add_to_working_set(r, Role::active);
+    (void)add_to_working_set(r, Role::kActive);
   }
 }
 
@@ -550,13 +550,13 @@ void Cascade<kStride>::write_result(double tolerance) {
       const double violation = v > w.hi[r] ? v - w.hi[r] : (v < w.lo[r] ? w.lo[r] - v : 0.0);
       sum += violation * violation;
       // Active means "holds with equality": frozen rows, and rows at a bound within tolerance.
-      RowState state = RowState::inactive;
-      if (w.role[r] == Role::frozen || w.role[r] == Role::implied || is_equality(w, r)) {
-        state = RowState::fixed;
+      RowState state = RowState::kInactive;
+      if (w.role[r] == Role::kFrozen || w.role[r] == Role::kImplied || is_equality(w, r)) {
+        state = RowState::kFixed;
       } else if (std::abs(v - w.hi[r]) <= tolerance) {
-        state = RowState::at_upper;
+        state = RowState::kAtUpper;
       } else if (std::abs(v - w.lo[r]) <= tolerance) {
-        state = RowState::at_lower;
+        state = RowState::kAtLower;
       }
       result.row_state[static_cast<std::size_t>(r)] = state;
     }
@@ -587,7 +587,7 @@ HqpStatus Cascade<kStride>::run(bool warm, const SolveOptions& options) {
     while (!idle) {
       if (result.iterations >= options.max_iterations) {
         write_result(tolerance);
-        return HqpStatus::max_iterations;
+        return HqpStatus::kMaxIterations;
       }
       ++result.iterations;
       ++result.level_iterations[static_cast<std::size_t>(p)];
@@ -597,10 +597,10 @@ HqpStatus Cascade<kStride>::run(bool warm, const SolveOptions& options) {
       if (block.row >= 0) {
         w.side[block.row] = block.side;
         if (block.row >= w.row_offset[static_cast<std::size_t>(p)] && !regularisation) {
-          w.role[block.row] = Role::objective;
-        } else if (!add_to_working_set(block.row, Role::active)) {
+          w.role[block.row] = Role::kObjective;
+        } else if (!add_to_working_set(block.row, Role::kActive)) {
           // Numerically dependent on W although the step moves it: nothing can block along d.
-          w.role[block.row] = Role::implied;
+          w.role[block.row] = Role::kImplied;
         }
         continue;
       }
@@ -610,12 +610,12 @@ HqpStatus Cascade<kStride>::run(bool warm, const SolveOptions& options) {
     }
     for (int j = 0; j < w.k; ++j) {
       const auto r = static_cast<std::size_t>(w.w_row[static_cast<std::size_t>(j)]);
-      if (w.role[r] == Role::active && w.enter_level[r] < 0) w.enter_level[r] = p;
+      if (w.role[r] == Role::kActive && w.enter_level[r] < 0) w.enter_level[r] = p;
     }
     if (!regularisation) freeze_level(p, tolerance);
   }
   write_result(tolerance);
-  return HqpStatus::solved;
+  return HqpStatus::kSolved;
 }
 
 /// Copies the stack into the flat row layout, coefficients zero-padded to the stride. Assumes
@@ -649,7 +649,7 @@ void load(Impl& w, const Stack& stack) {
   }
   w.row_offset[static_cast<std::size_t>(w.levels)] = r;
   w.total_rows = r;
-  std::fill(w.role.begin(), w.role.begin() + r, Role::inactive);
+  std::fill(w.role.begin(), w.role.begin() + r, Role::kInactive);
   std::fill(w.enter_level.begin(), w.enter_level.begin() + r, -1);
   w.x_ref.setZero();
   if (stack.x_ref.size() != 0) w.x_ref.head(w.n) = stack.x_ref;
@@ -665,9 +665,9 @@ bool warm_shape_matches(const Impl& w) {
 
 bool check_bounds(double lower, double upper, BadInputReason& reason) {
   if (std::isnan(lower) || std::isnan(upper)) {
-    reason = BadInputReason::nan_bound;
+    reason = BadInputReason::kNanBound;
   } else if (lower > upper || lower == kInf || upper == -kInf) {
-    reason = BadInputReason::lower_above_upper;
+    reason = BadInputReason::kLowerAboveUpper;
   } else {
     return true;
   }
@@ -678,7 +678,7 @@ bool check_bounds(double lower, double upper, BadInputReason& reason) {
 template <typename Row>
 bool check_row(const Row& a, double lower, double upper, BadInputReason& reason) {
   if (!a.allFinite()) {
-    reason = BadInputReason::non_finite_coefficient;
+    reason = BadInputReason::kNonFiniteCoefficient;
     return false;
   }
   return check_bounds(lower, upper, reason);
@@ -768,11 +768,11 @@ void HqpWorkspace::reset_warm_start() { impl_->warm_valid = false; }
 BadInput validate(const Stack& stack, int max_variables, int max_rows_per_level, int max_levels) {
   const int levels = static_cast<int>(stack.levels.size());
   if (stack.n < 0 || (stack.x_ref.size() != 0 && stack.x_ref.size() != stack.n)) {
-    return {.level = -1, .row = -1, .reason = BadInputReason::size_mismatch};
+    return {.level = -1, .row = -1, .reason = BadInputReason::kSizeMismatch};
   }
-  if (!stack.x_ref.allFinite()) return {.level = -1, .row = -1, .reason = BadInputReason::non_finite_coefficient};
+  if (!stack.x_ref.allFinite()) return {.level = -1, .row = -1, .reason = BadInputReason::kNonFiniteCoefficient};
   if ((max_variables >= 0 && stack.n > max_variables) || (max_levels >= 0 && levels > max_levels)) {
-    return {.level = -1, .row = -1, .reason = BadInputReason::exceeds_workspace};
+    return {.level = -1, .row = -1, .reason = BadInputReason::kExceedsWorkspace};
   }
   for (int p = 0; p < levels; ++p) {
     const Level& level = stack.levels[static_cast<std::size_t>(p)];
@@ -780,12 +780,12 @@ BadInput validate(const Stack& stack, int max_variables, int max_rows_per_level,
     if ((m > 0 && level.A.cols() != stack.n) || level.lb.size() != m || level.ub.size() != m ||
         level.bound_lb.size() != level.bound_variable.size() ||
         level.bound_ub.size() != level.bound_variable.size()) {
-      return {.level = p, .row = -1, .reason = BadInputReason::size_mismatch};
+      return {.level = p, .row = -1, .reason = BadInputReason::kSizeMismatch};
     }
     if (max_rows_per_level >= 0 && level.rows() > max_rows_per_level) {
-      return {.level = p, .row = -1, .reason = BadInputReason::exceeds_workspace};
+      return {.level = p, .row = -1, .reason = BadInputReason::kExceedsWorkspace};
     }
-    BadInputReason reason = BadInputReason::none;
+    BadInputReason reason = BadInputReason::kNone;
     // One vectorised finiteness test of the whole matrix (a - a is 0 for finite a, NaN for the
     // rest); rows are tested only to find the bad one.
     const bool finite = (level.A - level.A).sum() == 0.0;
@@ -797,7 +797,7 @@ BadInput validate(const Stack& stack, int max_variables, int max_rows_per_level,
     for (int i = 0; i < level.bound_rows(); ++i) {
       const int row = level.general_rows() + i;
       const int j = level.bound_variable[i];
-      if (j < 0 || j >= stack.n) return {.level = p, .row = row, .reason = BadInputReason::variable_out_of_range};
+      if (j < 0 || j >= stack.n) return {.level = p, .row = row, .reason = BadInputReason::kVariableOutOfRange};
       if (!check_bounds(level.bound_lb[i], level.bound_ub[i], reason)) {
         return {.level = p, .row = row, .reason = reason};
       }
@@ -811,8 +811,8 @@ const HqpResult& solve(const Stack& stack, HqpWorkspace& workspace, const SolveO
   HqpResult& result = w.result;
   result.iterations = 0;
   result.bad = validate(stack, w.max_n, w.max_rows, w.max_levels);
-  if (result.bad.reason != BadInputReason::none) {
-    result.status = HqpStatus::bad_input;
+  if (result.bad.reason != BadInputReason::kNone) {
+    result.status = HqpStatus::kBadInput;
     w.warm_valid = false;
     return result;
   }
@@ -822,7 +822,7 @@ const HqpResult& solve(const Stack& stack, HqpWorkspace& workspace, const SolveO
   std::fill(result.level_iterations.begin(), result.level_iterations.end(), 0);
   result.status = w.stride == kFixedStride ? Cascade<kFixedStride>(w).run(warm, options)
                                            : Cascade<Eigen::Dynamic>(w).run(warm, options);
-  w.warm_valid = result.status == HqpStatus::solved;
+  w.warm_valid = result.status == HqpStatus::kSolved;
   w.warm_x = w.x;
   std::copy(w.enter_level.begin(), w.enter_level.begin() + w.total_rows, w.warm_active_level.begin());
   w.warm_n = w.n;
@@ -833,32 +833,32 @@ const HqpResult& solve(const Stack& stack, HqpWorkspace& workspace, const SolveO
 
 const char* to_string(HqpStatus status) {
   switch (status) {
-    case HqpStatus::solved: return "solved";
-    case HqpStatus::max_iterations: return "max_iterations";
-    case HqpStatus::bad_input: return "bad_input";
+    case HqpStatus::kSolved: return "solved";
+    case HqpStatus::kMaxIterations: return "max_iterations";
+    case HqpStatus::kBadInput: return "bad_input";
   }
   return "unknown";
 }
 
 const char* to_string(BadInputReason reason) {
   switch (reason) {
-    case BadInputReason::none: return "none";
-    case BadInputReason::size_mismatch: return "size_mismatch";
-    case BadInputReason::non_finite_coefficient: return "non_finite_coefficient";
-    case BadInputReason::nan_bound: return "nan_bound";
-    case BadInputReason::lower_above_upper: return "lower_above_upper";
-    case BadInputReason::variable_out_of_range: return "variable_out_of_range";
-    case BadInputReason::exceeds_workspace: return "exceeds_workspace";
+    case BadInputReason::kNone: return "none";
+    case BadInputReason::kSizeMismatch: return "size_mismatch";
+    case BadInputReason::kNonFiniteCoefficient: return "non_finite_coefficient";
+    case BadInputReason::kNanBound: return "nan_bound";
+    case BadInputReason::kLowerAboveUpper: return "lower_above_upper";
+    case BadInputReason::kVariableOutOfRange: return "variable_out_of_range";
+    case BadInputReason::kExceedsWorkspace: return "exceeds_workspace";
   }
   return "unknown";
 }
 
 const char* to_string(RowState state) {
   switch (state) {
-    case RowState::inactive: return "inactive";
-    case RowState::at_lower: return "at_lower";
-    case RowState::at_upper: return "at_upper";
-    case RowState::fixed: return "fixed";
+    case RowState::kInactive: return "inactive";
+    case RowState::kAtLower: return "at_lower";
+    case RowState::kAtUpper: return "at_upper";
+    case RowState::kFixed: return "fixed";
   }
   return "unknown";
 }

@@ -10,11 +10,11 @@ namespace apple::hqp {
 
 /// What a row currently does in the active-set method.
 enum class Role : std::uint8_t {
-  inactive,   // not held; must stay inside its bounds (blocks steps) if its level is done or current
-  objective,  // a row of the current level counted in the least-squares objective, at `side`
-  active,     // in the working set W, held at its bound `side`; may be released
-  frozen,     // in W, held at its value (an equality or a violated row of a finished level)
-  implied,    // frozen, but linearly dependent on frozen rows in W, so held without being in W
+  kInactive,   // not held; must stay inside its bounds (blocks steps) if its level is done or current
+  kObjective,  // a row of the current level counted in the least-squares objective, at `side`
+  kActive,     // in the working set W, held at its bound `side`; may be released
+  kFrozen,     // in W, held at its value (an equality or a violated row of a finished level)
+  kImplied,    // frozen, but linearly dependent on frozen rows in W, so held without being in W
 };
 
 inline constexpr std::uint8_t kLower = 0;

@@ -1,7 +1,7 @@
 apple_add_library(perception
   SOURCES lzf.cpp pcd_io.cpp geometry2d.cpp clustering.cpp detector.cpp synthetic.cpp
           evaluation.cpp pallet_detector.cpp pallet_scene.cpp
-  DEPS apple::core)
+  DEPS apple::core apple::catalog)
 
 apple_add_test(perception_pcd_io_test SOURCES test/pcd_io_test.cpp DEPS apple::perception)
 apple_add_test(perception_geometry2d_test SOURCES test/geometry2d_test.cpp DEPS apple::perception)

@@ -4,7 +4,6 @@
 #include <fmt/core.h>
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -12,6 +11,7 @@
 #include <stdexcept>
 
 #include "apple/core/se3.hpp"
+#include "apple/core/statistics.hpp"
 
 namespace apple::perception {
 namespace {
@@ -48,13 +48,6 @@ struct Moments {
   }
 };
 
-double percentile(std::vector<double>& values, double q) {
-  assert(!values.empty());
-  const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(values.size() - 1));
-  std::nth_element(values.begin(), values.begin() + k, values.end());
-  return values[static_cast<std::size_t>(k)];
-}
-
 }  // namespace
 
 std::string_view to_string(DetectionStatus status) {
@@ -86,6 +79,20 @@ std::string_view to_string(ClusterVerdict verdict) {
     case ClusterVerdict::kTooLow: return "too_low";
   }
   return "unknown";
+}
+
+HorizontalPlaneSearch support_plane_search(const DetectorConfig& config) {
+  return {.height = config.h_pallet,
+          .tolerance = config.e_pallet,
+          .max_tilt = config.alpha,
+          .threshold = config.plane_threshold,
+          .iterations = config.ransac_iterations,
+          .sample_window_px = config.sample_window_px,
+          .score_points = config.ransac_score_points,
+          .max_attempts = config.max_plane_attempts,
+          .min_remaining_fraction = config.min_remaining_fraction,
+          .min_inliers = config.min_plane_inliers,
+          .seed = config.seed};
 }
 
 DetectorConfig detector_config_from(const ConfigNode& node) {
@@ -124,11 +131,11 @@ std::size_t transform_to_world(const PointCloud& cloud, const Eigen::Isometry3d&
   return n - ws.valid.size();
 }
 
-PlaneStatus find_support_plane(const PointCloud& layout, const DetectorConfig& config,
+PlaneStatus find_support_plane(const PointCloud& layout, const HorizontalPlaneSearch& search,
                                DetectorWorkspace& ws, SupportPlane& result) {
-  std::mt19937_64 rng(config.seed);
-  const double cos_alpha = std::cos(config.alpha);
-  const auto thr = static_cast<float>(config.plane_threshold);
+  std::mt19937_64 rng(search.seed);
+  const double cos_alpha = std::cos(search.max_tilt);
+  const auto thr = static_cast<float>(search.threshold);
   auto point = [&ws](std::uint32_t i) {
     return Eigen::Vector3d(ws.x[i], ws.y[i], ws.z[i]);
   };
@@ -140,16 +147,16 @@ PlaneStatus find_support_plane(const PointCloud& layout, const DetectorConfig& c
   bool found = false;
   PlaneStatus status = PlaneStatus::kAttemptsUsed;
 
-  for (int attempt = 1; attempt <= config.max_plane_attempts && !found; ++attempt) {
+  for (int attempt = 1; attempt <= search.max_attempts && !found; ++attempt) {
     result.attempts = attempt;
     const std::size_t m = ws.active.size();
-    if (m < 3 || static_cast<double>(m) < config.min_remaining_fraction * original) {
+    if (m < 3 || static_cast<double>(m) < search.min_remaining_fraction * original) {
       status = PlaneStatus::kTooFewLeft;
       break;
     }
     std::uniform_int_distribution<std::size_t> pick(0, m - 1);
     const std::size_t score_count =
-        std::min<std::size_t>(static_cast<std::size_t>(config.ransac_score_points), m);
+        std::min<std::size_t>(static_cast<std::size_t>(search.score_points), m);
     // Scoring subset: the same points for every hypothesis of this attempt.
     ws.scratch.resize(3 * score_count);
     for (std::size_t s = 0; s < score_count; ++s) {
@@ -159,7 +166,7 @@ PlaneStatus find_support_plane(const PointCloud& layout, const DetectorConfig& c
       ws.scratch[3 * s + 2] = ws.z[i];
     }
     const auto W = static_cast<int>(layout.width), H = static_cast<int>(layout.height);
-    std::uniform_int_distribution<int> near(-config.sample_window_px, config.sample_window_px);
+    std::uniform_int_distribution<int> near(-search.sample_window_px, search.sample_window_px);
     auto pick_near = [&](std::uint32_t i0, std::uint32_t& i) {
       const int r = static_cast<int>(i0) / W + near(rng), c = static_cast<int>(i0) % W + near(rng);
       if (r < 0 || c < 0 || r >= H || c >= W) return false;
@@ -169,7 +176,7 @@ PlaneStatus find_support_plane(const PointCloud& layout, const DetectorConfig& c
     int best_score = -1;
     Eigen::Vector3d best_normal = Eigen::Vector3d::UnitZ();
     double best_offset = 0.0;
-    for (int it = 0; it < config.ransac_iterations; ++it) {
+    for (int it = 0; it < search.iterations; ++it) {
       // On a depth image the second and third points come from the first one's neighbourhood
       // (NAPSAC-style), so a plane that fills a small part of the view is still sampled often.
       const std::uint32_t i0 = ws.active[pick(rng)];
@@ -188,13 +195,13 @@ PlaneStatus find_support_plane(const PointCloud& layout, const DetectorConfig& c
       if (n.z() < 0.0) n = -n;
       if (n.z() < cos_alpha) continue;  // Algorithm 1's n.z >= cos(alpha), checked before scoring
       const double height = (p0.z() + p1.z() + p2.z()) / 3.0;
-      if (std::abs(height - config.h_pallet) > config.e_pallet) continue;
+      if (std::abs(height - search.height) > search.tolerance) continue;
       const double d = n.dot(p0);
       int score = 0;
       for (std::size_t s = 0; s < score_count; ++s) {
         const double e = n.x() * ws.scratch[3 * s] + n.y() * ws.scratch[3 * s + 1] +
                          n.z() * ws.scratch[3 * s + 2] - d;
-        score += std::abs(e) < config.plane_threshold ? 1 : 0;
+        score += std::abs(e) < search.threshold ? 1 : 0;
       }
       if (score > best_score) {
         best_score = score;
@@ -211,7 +218,7 @@ PlaneStatus find_support_plane(const PointCloud& layout, const DetectorConfig& c
     Moments moments;
     for (std::size_t a = 0; a < m; a += stride) {
       const Eigen::Vector3d p = point(ws.active[a]);
-      if (std::abs(best_normal.dot(p) - best_offset) < config.plane_threshold) moments.add(p);
+      if (std::abs(best_normal.dot(p) - best_offset) < search.threshold) moments.add(p);
     }
     if (moments.count >= 3) {
       Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
@@ -233,8 +240,8 @@ PlaneStatus find_support_plane(const PointCloud& layout, const DetectorConfig& c
       inliers += std::abs(nf.x() * ws.x[i] + nf.y() * ws.y[i] + nf.z() * ws.z[i] - df) < thr ? 1 : 0;
     }
     const bool acceptable = normal.z() >= cos_alpha &&
-                            std::abs(centroid.z() - config.h_pallet) <= config.e_pallet &&
-                            inliers >= config.min_plane_inliers;
+                            std::abs(centroid.z() - search.height) <= search.tolerance &&
+                            inliers >= search.min_inliers;
     if (acceptable) {
       found = true;
       result.inliers = inliers;
@@ -322,7 +329,7 @@ ClusterVerdict analyze_cluster(std::span<const std::uint32_t> indices, const Sup
       std::max<std::size_t>(1, (indices.size() + config.max_fit_points - 1) / config.max_fit_points);
   ws.scratch.clear();
   for (std::size_t k = 0; k < indices.size(); k += stride) ws.scratch.push_back(ws.height[indices[k]]);
-  const double top = percentile(ws.scratch, 0.98);
+  const double top = quantile_in_place(ws.scratch, 0.98);
   if (top < config.min_height) return ClusterVerdict::kTooLow;
   ws.wall.clear();
   ws.top.clear();
@@ -386,7 +393,7 @@ ClusterVerdict analyze_cluster(std::span<const std::uint32_t> indices, const Sup
     mean /= static_cast<double>(ws.top.size());
     ws.scratch.clear();
     for (const Vec2& p : ws.top) ws.scratch.push_back((p - mean).norm());
-    circle = {.center = mean, .radius = percentile(ws.scratch, 0.99)};
+    circle = {.center = mean, .radius = quantile_in_place(ws.scratch, 0.99)};
     const auto hull = convex_hull(ws.top);
     double area = 0.0;
     for (std::size_t k = 0; k < hull.size(); ++k) {
@@ -411,7 +418,7 @@ ClusterVerdict analyze_cluster(std::span<const std::uint32_t> indices, const Sup
       ws.scratch.push_back(q.z());
     }
   }
-  const double height = ws.scratch.size() >= 10 ? percentile(ws.scratch, 0.5) : top;
+  const double height = ws.scratch.size() >= 10 ? quantile_in_place(ws.scratch, 0.5) : top;
   out.height = height;
   out.axis = n;
   out.center = plane.T_world_plane * Eigen::Vector3d(circle.center.x(), circle.center.y(), 0.5 * height);
@@ -428,7 +435,7 @@ DetectionResult detect_objects(const PointCloud& cloud, const Eigen::Isometry3d&
     result.status = DetectionStatus::kEmptyCloud;
     return result;
   }
-  result.plane_status = find_support_plane(cloud, config, ws, result.plane);
+  result.plane_status = find_support_plane(cloud, support_plane_search(config), ws, result.plane);
   if (result.plane_status != PlaneStatus::kFound) {
     result.status = DetectionStatus::kNoPlane;
     return result;

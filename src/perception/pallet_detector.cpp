@@ -3,23 +3,17 @@
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 #include <limits>
 #include <random>
+#include <stdexcept>
+
+#include "apple/core/statistics.hpp"
 
 namespace apple::perception {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-// Low percentile of `values` (reordered); q in [0, 1].
-double percentile(std::vector<double>& values, double q) {
-  assert(!values.empty());
-  const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(values.size() - 1));
-  std::nth_element(values.begin(), values.begin() + k, values.end());
-  return values[static_cast<std::size_t>(k)];
-}
 
 int bin_of(double u, double u0, double bin, int bins) {
   return std::clamp(static_cast<int>((u - u0) / bin), 0, bins - 1);
@@ -54,25 +48,16 @@ bool reweighted_line_step(const PalletDetectorWorkspace& ws, Eigen::Vector2d& no
   return true;
 }
 
-}  // namespace
-
-PalletGeometry eur_pallet() { return {}; }
-
-PalletGeometry half_pallet() {
-  return {.length = 0.8, .width = 0.6, .height = 0.130, .board = 0.022,
-          .block_x = {0.100, 0.145, 0.100}, .block_y = {0.100, 0.100, 0.100},
-          .bottom_boards_along_x = false};
-}
-
-std::string_view to_string(PalletType type) {
-  switch (type) {
-    case PalletType::kEurLongSide: return "eur_long_side";
-    case PalletType::kEurShortSide: return "eur_short_side";
-    case PalletType::kHalfLongSide: return "half_long_side";
-    case PalletType::kHalfShortSide: return "half_short_side";
+// pallet_faces into `faces`, reusing its capacity.
+void assign_faces(std::span<const catalog::PalletGeometry> pallets, std::vector<PalletFaceModel>& faces) {
+  faces.clear();
+  for (const catalog::PalletGeometry& p : pallets) {
+    faces.push_back(face_model(p, true));
+    faces.push_back(face_model(p, false));
   }
-  return "unknown";
 }
+
+}  // namespace
 
 std::string_view to_string(PalletStatus status) {
   switch (status) {
@@ -86,24 +71,39 @@ std::string_view to_string(PalletStatus status) {
   return "unknown";
 }
 
-PalletFaceModel face_model(const PalletGeometry& g, PalletType type, bool long_side) {
-  const auto& blocks = long_side ? g.block_x : g.block_y;
-  PalletFaceModel m{.type = type, .width = long_side ? g.length : g.width,
-                    .depth = long_side ? g.width : g.length, .height = g.height};
+PalletFaceModel face_model(const catalog::PalletGeometry& g, bool long_side) {
+  const Eigen::Vector3d& blocks = long_side ? g.block_x_m : g.block_y_m;
+  PalletFaceModel m{.pallet = g.name, .long_side = long_side, .width = long_side ? g.length_m : g.width_m,
+                    .depth = long_side ? g.width_m : g.length_m, .height = g.height_m};
   m.pocket_width = 0.5 * (m.width - blocks[0] - blocks[1] - blocks[2]);
   m.pocket_offset = 0.5 * blocks[1] + 0.5 * m.pocket_width;
   // A bottom board running along the face closes the pocket from below; a transverse board
   // running along it (they run the other way) closes it at the top of the blocks, otherwise the
   // deck does.
   const bool bottom_board_along_face = long_side == g.bottom_boards_along_x;
-  m.pocket_bottom = bottom_board_along_face ? g.board : 0.0;
-  m.pocket_top = bottom_board_along_face ? g.height - g.board : g.height - 2.0 * g.board;
+  m.pocket_bottom = bottom_board_along_face ? g.board_m : 0.0;
+  m.pocket_top = bottom_board_along_face ? g.height_m - g.board_m : g.height_m - 2.0 * g.board_m;
   return m;
 }
 
-std::array<PalletFaceModel, 4> known_pallet_faces(const PalletGeometry& eur, const PalletGeometry& half) {
-  return {face_model(eur, PalletType::kEurLongSide, true), face_model(eur, PalletType::kEurShortSide, false),
-          face_model(half, PalletType::kHalfLongSide, true), face_model(half, PalletType::kHalfShortSide, false)};
+std::vector<PalletFaceModel> pallet_faces(std::span<const catalog::PalletGeometry> pallets) {
+  std::vector<PalletFaceModel> faces;
+  assign_faces(pallets, faces);
+  return faces;
+}
+
+std::string face_name(const PalletFaceModel& face) {
+  return face.pallet + (face.long_side ? " long side" : " short side");
+}
+
+HorizontalPlaneSearch floor_search(const PalletDetectorConfig& config) {
+  return {.height = 0.0,
+          .tolerance = config.floor_tolerance,
+          .max_tilt = config.floor_alpha,
+          .threshold = config.floor_threshold,
+          .min_remaining_fraction = 0.05,
+          .min_inliers = config.min_floor_inliers,
+          .seed = config.seed};
 }
 
 bool find_vertical_face(const PointCloud& layout, const Eigen::Vector2d& sensor_xy,
@@ -251,7 +251,7 @@ bool measure_face(const FaceLine& line, const Eigen::Vector2d& sensor_xy, const 
   // whose points are in the face plane; then block runs narrower than min_block_width are stray
   // points in a pocket, and gaps narrower than min_pocket_width are dropouts on a block.
   ws.scratch.assign(ws.band_counts.begin(), ws.band_counts.end());
-  const double fill = std::max(1.0, config.block_fill * percentile(ws.scratch, 0.9));
+  const double fill = std::max(1.0, config.block_fill * quantile_in_place(ws.scratch, 0.9));
   ws.block.resize(unb);
   for (std::size_t s = 0; s < unb; ++s) {
     const double in_plane = ws.band_counts[s];
@@ -320,15 +320,15 @@ bool measure_face(const FaceLine& line, const Eigen::Vector2d& sensor_xy, const 
   }
   const Eigen::Vector2d face_center = line.offset * n + profile.center() * t;
   const double bias = config.pocket_top_bias + config.pocket_top_bias_per_m * (face_center - sensor_xy).norm();
-  profile.pocket_top = ws.scratch.size() >= 3 ? percentile(ws.scratch, 0.5) - bias : 0.0;
+  profile.pocket_top = ws.scratch.size() >= 3 ? quantile_in_place(ws.scratch, 0.5) - bias : 0.0;
   return true;
 }
 
-PalletStatus classify_face(const FaceProfile& profile, const PalletDetectorConfig& config,
-                           PalletFaceModel& model) {
+PalletStatus classify_face(const FaceProfile& profile, std::span<const PalletFaceModel> faces,
+                           const PalletDetectorConfig& config, PalletFaceModel& model) {
   PalletStatus status = PalletStatus::kSizeMismatch;
   double best = kInf;
-  for (const PalletFaceModel& f : known_pallet_faces(config.eur, config.half)) {
+  for (const PalletFaceModel& f : faces) {
     const double dw = profile.width() - f.width;
     if (std::abs(dw) > config.width_tolerance) continue;
     if (status == PalletStatus::kSizeMismatch) status = PalletStatus::kNoPockets;
@@ -354,8 +354,11 @@ PalletStatus classify_face(const FaceProfile& profile, const PalletDetectorConfi
 }
 
 PalletDetection detect_pallet(const PointCloud& cloud, const Eigen::Isometry3d& T_world_camera,
-                              const PalletDetectorConfig& config, PalletDetectorWorkspace& ws) {
+                              std::span<const catalog::PalletGeometry> pallets, const PalletDetectorConfig& config,
+                              PalletDetectorWorkspace& ws) {
+  if (pallets.empty()) throw std::invalid_argument("detect_pallet: no known pallets (expected at least one, got 0)");
   cloud.validate();
+  assign_faces(pallets, ws.faces);
   PalletDetection r;
   r.invalid_points = transform_to_world(cloud, T_world_camera, ws.points);
   r.valid_points = ws.points.valid.size();
@@ -363,12 +366,8 @@ PalletDetection detect_pallet(const PointCloud& cloud, const Eigen::Isometry3d& 
     r.status = PalletStatus::kEmptyCloud;
     return r;
   }
-  const DetectorConfig floor_config{.h_pallet = 0.0, .e_pallet = config.floor_tolerance,
-                                    .alpha = config.floor_alpha, .plane_threshold = config.floor_threshold,
-                                    .min_remaining_fraction = 0.05,
-                                    .min_plane_inliers = config.min_floor_inliers, .seed = config.seed};
   SupportPlane floor;
-  if (find_support_plane(cloud, floor_config, ws.points, floor) != PlaneStatus::kFound) {
+  if (find_support_plane(cloud, floor_search(config), ws.points, floor) != PlaneStatus::kFound) {
     r.status = PalletStatus::kNoFloor;
     return r;
   }
@@ -416,7 +415,8 @@ PalletDetection detect_pallet(const PointCloud& cloud, const Eigen::Isometry3d& 
     FaceProfile profile;
     PalletFaceModel model;
     const PalletStatus verdict =
-        measure_face(line, sensor_xy, config, ws, profile) ? classify_face(profile, config, model) : PalletStatus::kSizeMismatch;
+        measure_face(line, sensor_xy, config, ws, profile) ? classify_face(profile, ws.faces, config, model)
+                                                           : PalletStatus::kSizeMismatch;
     if (verdict == PalletStatus::kFound) {
       const Eigen::Vector2d& nf = line.normal;
       const Eigen::Vector2d tf(-nf.y(), nf.x());
@@ -427,7 +427,7 @@ PalletDetection detect_pallet(const PointCloud& cloud, const Eigen::Isometry3d& 
       const Eigen::Vector3d origin_world = to_world(origin, 0.0);
       const Eigen::Vector3d normal_world = floor.T_world_plane.linear() * Eigen::Vector3d(nf.x(), nf.y(), 0.0);
       r.status = PalletStatus::kFound;
-      r.type = model.type;
+      r.model = model;
       r.pose = {.x = origin_world.x(), .y = origin_world.y(), .yaw = std::atan2(normal_world.y(), normal_world.x())};
       r.center_xy = to_world(origin + 0.5 * model.depth * nf, 0.0).head<2>();
       r.face_width = profile.width();
@@ -453,9 +453,9 @@ PalletDetection detect_pallet(const PointCloud& cloud, const Eigen::Isometry3d& 
 }
 
 PalletDetection detect_pallet(const PointCloud& cloud, const Eigen::Isometry3d& T_world_camera,
-                              const PalletDetectorConfig& config) {
+                              std::span<const catalog::PalletGeometry> pallets, const PalletDetectorConfig& config) {
   PalletDetectorWorkspace workspace;
-  return detect_pallet(cloud, T_world_camera, config, workspace);
+  return detect_pallet(cloud, T_world_camera, pallets, config, workspace);
 }
 
 }  // namespace apple::perception

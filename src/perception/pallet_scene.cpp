@@ -1,9 +1,11 @@
 #include "apple/perception/pallet_scene.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <stdexcept>
 
 namespace apple::perception {
 namespace {
@@ -31,10 +33,12 @@ bool in_view(const CameraIntrinsics& cam, const Eigen::Isometry3d& T_camera_worl
 
 }  // namespace
 
-std::vector<Box> pallet_boxes(const PalletGeometry& g, const Eigen::Isometry3d& T_world_pallet) {
-  const double L = g.length, W = g.width, h = g.height, b = g.board, hb = g.height - 3.0 * g.board;
-  const std::array<double, 3> xs{-0.5 * L + 0.5 * g.block_x[0], 0.0, 0.5 * L - 0.5 * g.block_x[2]};
-  const std::array<double, 3> ys{-0.5 * W + 0.5 * g.block_y[0], 0.0, 0.5 * W - 0.5 * g.block_y[2]};
+std::vector<Box> pallet_boxes(const catalog::PalletGeometry& g, const Eigen::Isometry3d& T_world_pallet) {
+  const double L = g.length_m, W = g.width_m, h = g.height_m, b = g.board_m, hb = g.height_m - 3.0 * g.board_m;
+  const Eigen::Vector3d& bx = g.block_x_m;
+  const Eigen::Vector3d& by = g.block_y_m;
+  const Eigen::Vector3d xs(-0.5 * L + 0.5 * bx[0], 0.0, 0.5 * L - 0.5 * bx[2]);  // block centres
+  const Eigen::Vector3d ys(-0.5 * W + 0.5 * by[0], 0.0, 0.5 * W - 0.5 * by[2]);
   std::vector<Box> boxes;
   auto add = [&](double x, double y, double z_center, double sx, double sy, double sz) {
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -42,22 +46,28 @@ std::vector<Box> pallet_boxes(const PalletGeometry& g, const Eigen::Isometry3d& 
     boxes.push_back({.T_frame_box = T_world_pallet * T, .half_extents = Eigen::Vector3d(0.5 * sx, 0.5 * sy, 0.5 * sz)});
   };
   add(0.0, 0.0, h - 0.5 * b, L, W, b);  // deck
-  for (std::size_t k = 0; k < 3; ++k) {
+  for (Eigen::Index k = 0; k < 3; ++k) {
     // Transverse boards on the blocks, bottom boards under them, running the other way.
     if (g.bottom_boards_along_x) {
-      add(xs[k], 0.0, h - 1.5 * b, g.block_x[k], W, b);
-      add(0.0, ys[k], 0.5 * b, L, g.block_y[k], b);
+      add(xs[k], 0.0, h - 1.5 * b, bx[k], W, b);
+      add(0.0, ys[k], 0.5 * b, L, by[k], b);
     } else {
-      add(0.0, ys[k], h - 1.5 * b, L, g.block_y[k], b);
-      add(xs[k], 0.0, 0.5 * b, g.block_x[k], W, b);
+      add(0.0, ys[k], h - 1.5 * b, L, by[k], b);
+      add(xs[k], 0.0, 0.5 * b, bx[k], W, b);
     }
-    for (std::size_t j = 0; j < 3; ++j) add(xs[k], ys[j], b + 0.5 * hb, g.block_x[k], g.block_y[j], hb);
+    for (Eigen::Index j = 0; j < 3; ++j) add(xs[k], ys[j], b + 0.5 * hb, bx[k], by[j], hb);
   }
   return boxes;
 }
 
-PalletScene generate_pallet_scene(const PalletSceneConfig& config, PalletSceneContent content,
-                                  PalletType type, std::uint64_t seed) {
+namespace {
+
+enum class Content : std::uint8_t { kPallet, kWall, kBox, kEmptyFloor };
+
+// Both generators: `pallet` and `long_side` are for kPallet, `box_widths` (ascending, distinct)
+// for kBox.
+PalletScene generate(const PalletSceneConfig& config, Content content, const catalog::PalletGeometry* pallet,
+                     bool long_side, std::span<const double> box_widths, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   auto uniform = [&rng](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); };
   PalletScene scene;
@@ -84,13 +94,11 @@ PalletScene generate_pallet_scene(const PalletSceneConfig& config, PalletSceneCo
   const std::size_t first_pallet_part = objects.size();
   std::size_t pallet_parts = 0;
   switch (content) {
-    case PalletSceneContent::kPallet: {
-      const bool eur = type == PalletType::kEurLongSide || type == PalletType::kEurShortSide;
-      const bool long_side = type == PalletType::kEurLongSide || type == PalletType::kHalfLongSide;
-      const PalletGeometry& g = eur ? config.eur : config.half;
+    case Content::kPallet: {
+      assert(pallet != nullptr);
+      const catalog::PalletGeometry& g = *pallet;
       scene.has_pallet = true;
-      scene.type = type;
-      scene.face = face_model(g, type, long_side);
+      scene.face = face_model(g, long_side);
       const Eigen::Vector2d C = F + 0.5 * scene.face.depth * inward;
       // The seen face's inward normal is the pallet's y axis (long side) or its x axis.
       const double pallet_yaw = long_side ? yaw - 0.5 * std::numbers::pi : yaw;
@@ -107,13 +115,13 @@ PalletScene generate_pallet_scene(const PalletSceneConfig& config, PalletSceneCo
       footprint_center = C;
       footprint_radius = 0.5 * std::hypot(scene.face.width, scene.face.depth);
       half_width = 0.5 * scene.face.width;
-      top = g.height;
+      top = g.height_m;
       if (uniform(0.0, 1.0) < config.load_probability) {
         const double su = uniform(0.5, 1.0) * scene.face.width, sn = uniform(0.5, 1.0) * scene.face.depth;
         const double setback = uniform(0.0, 0.05);
         const double uc = uniform(-0.5, 0.5) * (scene.face.width - su);
         const Eigen::Vector2d xy = F + (setback + 0.5 * sn) * inward + uc * along;
-        add(floor_box(xy, yaw, Eigen::Vector3d(sn, su, uniform(0.2, 0.8)), g.height));
+        add(floor_box(xy, yaw, Eigen::Vector3d(sn, su, uniform(0.2, 0.8)), g.height_m));
       }
       if (uniform(0.0, 1.0) < config.wall_probability) {
         const double behind = scene.face.depth + uniform(0.5, 2.0);
@@ -122,14 +130,14 @@ PalletScene generate_pallet_scene(const PalletSceneConfig& config, PalletSceneCo
       }
       break;
     }
-    case PalletSceneContent::kWall:
+    case Content::kWall:
       add(floor_box(F + 0.05 * inward, yaw, Eigen::Vector3d(0.1, 14.0, 2.5)));
       footprint_radius = 7.0;
       top = 0.3;
       break;
-    case PalletSceneContent::kBox: {
-      const std::array<double, 3> widths{0.6, 0.8, 1.2};
-      const double w = widths[std::uniform_int_distribution<std::size_t>(0, 2)(rng)];
+    case Content::kBox: {
+      assert(!box_widths.empty());
+      const double w = box_widths[std::uniform_int_distribution<std::size_t>(0, box_widths.size() - 1)(rng)];
       const double depth = uniform(0.6, 1.2);
       top = uniform(0.13, 0.8);
       footprint_center = F + 0.5 * depth * inward;
@@ -138,7 +146,7 @@ PalletScene generate_pallet_scene(const PalletSceneConfig& config, PalletSceneCo
       half_width = 0.5 * w;
       break;
     }
-    case PalletSceneContent::kEmptyFloor:
+    case Content::kEmptyFloor:
       break;
   }
 
@@ -151,7 +159,7 @@ PalletScene generate_pallet_scene(const PalletSceneConfig& config, PalletSceneCo
   for (int attempt = 0; attempt < 8; ++attempt, aim *= 0.5) {
     const Eigen::Vector2d target = F + aim * along;
     scene.T_world_camera = look_at(position, Eigen::Vector3d(target.x(), target.y(), aim_height), roll);
-    if (content == PalletSceneContent::kWall || content == PalletSceneContent::kEmptyFloor) break;
+    if (content == Content::kWall || content == Content::kEmptyFloor) break;
     const Eigen::Isometry3d T_camera_world = scene.T_world_camera.inverse();
     bool visible = true;
     for (const double s : {-1.0, 1.0}) {
@@ -189,6 +197,30 @@ PalletScene generate_pallet_scene(const PalletSceneConfig& config, PalletSceneCo
                              nothing, objects, seed);
   for (std::size_t k = 0; k < pallet_parts; ++k) scene.face_pixels += objects[first_pallet_part + k].visible_pixels;
   return scene;
+}
+
+}  // namespace
+
+PalletScene generate_pallet_scene(const PalletSceneConfig& config, const catalog::PalletGeometry& pallet,
+                                  bool long_side, std::uint64_t seed) {
+  return generate(config, Content::kPallet, &pallet, long_side, {}, seed);
+}
+
+PalletScene generate_distractor_scene(const PalletSceneConfig& config, PalletDistractor content,
+                                      std::span<const catalog::PalletGeometry> pallets, std::uint64_t seed) {
+  switch (content) {
+    case PalletDistractor::kWall: return generate(config, Content::kWall, nullptr, false, {}, seed);
+    case PalletDistractor::kEmptyFloor: return generate(config, Content::kEmptyFloor, nullptr, false, {}, seed);
+    case PalletDistractor::kBox: break;
+  }
+  std::vector<double> widths;
+  for (const PalletFaceModel& f : pallet_faces(pallets)) widths.push_back(f.width);
+  std::sort(widths.begin(), widths.end());
+  widths.erase(std::unique(widths.begin(), widths.end()), widths.end());
+  if (widths.empty()) {
+    throw std::invalid_argument("generate_distractor_scene: a kBox needs the pallets whose face widths it takes (got none)");
+  }
+  return generate(config, Content::kBox, nullptr, false, widths, seed);
 }
 
 }  // namespace apple::perception

@@ -85,7 +85,8 @@ void point_jacobian(const Model& model, const KinematicsData& data, int link,
 }
 
 Capsule capsule_in_root(const Model& model, const KinematicsData& data, int index) {
-  const LinkCapsule& capsule = model.capsules().at(static_cast<std::size_t>(index));
+  assert(index >= 0 && index < static_cast<int>(model.capsules().size()));
+  const LinkCapsule& capsule = model.capsules()[static_cast<std::size_t>(index)];
   const Eigen::Isometry3d& T = data.T_root_link[static_cast<std::size_t>(capsule.link)];
   return {.a = T * capsule.a_link, .b = T * capsule.b_link, .radius = capsule.radius};
 }

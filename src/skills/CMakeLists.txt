@@ -5,6 +5,7 @@ apple_add_library(skills
   PRIVATE_DEPS fmt::fmt)
 
 apple_add_test(skills_targets_test SOURCES test/targets_test.cpp DEPS apple::skills)
+apple_add_test(skills_pick_place_config_test SOURCES test/pick_place_config_test.cpp DEPS apple::skills)
 apple_add_test(skills_state_machine_test SOURCES test/state_machine_test.cpp DEPS apple::skills)
 # Against the simulator, through the executive's loop.
 apple_add_test(skills_sim_pick_test SOURCES test/sim_pick_test.cpp DEPS apple::skills apple::executive apple::sim)

@@ -3,7 +3,7 @@
 # header-only and need GTest from whoever includes them.
 apple_add_library(testing
   SOURCES example_stacks.cpp grasp_scene.cpp
-  DEPS apple::hqp apple::control apple::interfaces)
+  DEPS apple::core apple::catalog apple::robot apple::hqp apple::control apple::interfaces)
 apple_add_test(testing_example_stacks_test SOURCES test/example_stacks_test.cpp DEPS apple::testing)
 
 # Counts operator new (allocation_counter.hpp). Its own target: it replaces the global operator
@@ -11,3 +11,9 @@ apple_add_test(testing_example_stacks_test SOURCES test/example_stacks_test.cpp 
 add_library(apple_allocation_counter STATIC allocation_counter.cpp)
 target_include_directories(apple_allocation_counter PUBLIC "${PROJECT_SOURCE_DIR}/include")
 _apple_common(apple_allocation_counter)
+
+# Every library declares the apple libraries it includes, and the graph has no cycle.
+if(APPLE_BUILD_TESTS)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  add_test(NAME library_deps_test COMMAND Python3::Interpreter "${PROJECT_SOURCE_DIR}/scripts/check_library_deps.py")
+endif()

@@ -9,8 +9,13 @@
 
 namespace apple::testing {
 
-GraspScene grasp_scene() {
+GraspScene grasp_scene(const robot::Model& model, const catalog::Catalog& catalog) {
+  const catalog::GoodsGeometry& bottle = catalog.goods_type("bottle");
   GraspScene scene;
+  scene.bottle_base = Eigen::Vector3d(0.75, -1.0, catalog.pallet("eur").height_m);
+  scene.bottle_radius = bottle.radius_m;
+  scene.bottle_height = bottle.height_m;
+  scene.guarded_capsules = robot::capsules_on_links(model, catalog.capsule_group("guarded").links);
   scene.inner_radius = 3.0 * scene.bottle_radius / std::sqrt(2.0) + 0.07;
   scene.outer_radius = scene.inner_radius + 0.04;
   scene.plane_low = scene.bottle_base.z() + 0.3 * scene.bottle_height;

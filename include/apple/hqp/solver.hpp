@@ -25,35 +25,35 @@
 
 namespace apple::hqp {
 
-enum class HqpStatus : std::uint8_t {
-  solved,          // every level met optimally (feasible or in the least-squares sense)
-  max_iterations,  // SolveOptions::max_iterations reached; x is the last iterate, feasible for
+enum class [[nodiscard]] HqpStatus : std::uint8_t {
+  kSolved,         // every level met optimally (feasible or in the least-squares sense)
+  kMaxIterations,  // SolveOptions::max_iterations reached; x is the last iterate, feasible for
                    // the levels already finished
-  bad_input,       // HqpResult::bad says which level and row, and why; x is not computed
+  kBadInput,       // HqpResult::bad says which level and row, and why; x is not computed
 };
 
 enum class BadInputReason : std::uint8_t {
-  none,
-  size_mismatch,           // A.cols() != n, lb/ub size != rows, or x_ref size not 0 or n
-  non_finite_coefficient,  // NaN or infinity in A
-  nan_bound,               // NaN in lb or ub
-  lower_above_upper,       // lb > ub, lb == +inf or ub == -inf
-  variable_out_of_range,   // bound_variable not in [0, n)
-  exceeds_workspace,       // more variables, rows or levels than the workspace was built for
+  kNone,
+  kSizeMismatch,           // A.cols() != n, lb/ub size != rows, or x_ref size not 0 or n
+  kNonFiniteCoefficient,   // NaN or infinity in A
+  kNanBound,               // NaN in lb or ub
+  kLowerAboveUpper,        // lb > ub, lb == +inf or ub == -inf
+  kVariableOutOfRange,     // bound_variable not in [0, n)
+  kExceedsWorkspace,       // more variables, rows or levels than the workspace was built for
 };
 
 struct BadInput {
   int level = -1;  // 0-based level, -1 for the stack itself (n, x_ref, number of levels)
   int row = -1;    // 0-based row in the level's numbering (stack.hpp), -1 for the whole level
-  BadInputReason reason = BadInputReason::none;
+  BadInputReason reason = BadInputReason::kNone;
 };
 
 /// State of one row at the solution.
 enum class RowState : std::uint8_t {
-  inactive,  // strictly inside its bounds, or at a bound without holding anything
-  at_lower,  // held at its lower bound (an active inequality)
-  at_upper,  // held at its upper bound
-  fixed,     // an equality, or a violated row frozen at its least-squares value
+  kInactive,  // strictly inside its bounds, or at a bound without holding anything
+  kAtLower,   // held at its lower bound (an active inequality)
+  kAtUpper,   // held at its upper bound
+  kFixed,     // an equality, or a violated row frozen at its least-squares value
 };
 
 struct SolveOptions {
@@ -64,8 +64,8 @@ struct SolveOptions {
 
 /// Output of solve(). Storage is preallocated by the workspace; do not grow the vectors.
 struct HqpResult {
-  HqpStatus status = HqpStatus::solved;
-  BadInput bad;                   // valid when status == bad_input
+  HqpStatus status = HqpStatus::kSolved;
+  BadInput bad;                   // valid when status == kBadInput
   int iterations = 0;             // least-squares solves over all levels
   std::vector<double> x;          // (n) the solution
   std::vector<double> violation;  // (P) 2-norm of each level's violation vector at x
@@ -113,7 +113,7 @@ class HqpWorkspace {
                                      const SolveOptions& options = {});
 
 /// Checks `stack` against the solver's input contract (and, if given, a workspace's capacity).
-/// Returns BadInputReason::none if it is valid.
+/// Returns BadInputReason::kNone if it is valid.
 [[nodiscard]] BadInput validate(const Stack& stack, int max_variables = -1,
                                 int max_rows_per_level = -1, int max_levels = -1);
 

@@ -32,8 +32,27 @@
 
 namespace apple::perception {
 
+/// The parameters of find_support_plane: a horizontal plane (the normal within `max_tilt` of world
+/// z) at world height `height` +- `tolerance`, by seeded, bounded RANSAC with a retry loop. The
+/// object detector builds one from its DetectorConfig (the pallet top, support_plane_search); the
+/// pallet detector from its PalletDetectorConfig (the floor at height 0).
+struct HorizontalPlaneSearch {
+  double height = 0.0;             // m, expected height of the plane in the world frame (z)
+  double tolerance = 0.05;         // m, accepted |plane height - height|
+  double max_tilt = 0.1745;        // rad (10 deg), largest angle of the plane normal from world z
+  double threshold = 0.012;        // m, inlier distance of the plane
+  int iterations = 200;            // hypotheses per attempt
+  int sample_window_px = 40;       // organized clouds: 2nd and 3rd sample within this many pixels
+  int score_points = 1000;         // random points that score each hypothesis
+  int max_attempts = 5;            // plane searches, each removing the last one's inliers
+  double min_remaining_fraction = 0.2;  // stop when fewer of the valid points are left
+  std::size_t min_inliers = 2000;  // points, fewest inliers of an accepted plane
+  std::uint64_t seed = 1;          // RANSAC's random generator; same seed, same result
+};
+
 struct DetectorConfig {
-  // Support plane (Algorithm 1: h_pallet, e_pallet, alpha).
+  // Support plane (Algorithm 1: h_pallet, e_pallet, alpha): support_plane_search turns these into
+  // the HorizontalPlaneSearch of find_support_plane.
   double h_pallet = 0.144;        // m, expected height of the pallet top in the world frame (z)
   double e_pallet = 0.05;         // m, accepted |plane height - h_pallet|
   double alpha = 0.1745;          // rad (10 deg), largest angle of the plane normal from world z
@@ -102,6 +121,10 @@ void visit_fields(V& v, DetectorConfig& c) {
   v.check(c.r_min <= c.r_max, "r_min <= r_max");
 }
 
+/// The support-plane search of Algorithm 1: the pallet top at h_pallet +- e_pallet, the normal within
+/// alpha of world z, and the RANSAC and retry settings of `config`.
+[[nodiscard]] HorizontalPlaneSearch support_plane_search(const DetectorConfig& config);
+
 /// `node` read onto the defaults above (read_config: every key optional; unknown keys, non-finite or
 /// out-of-range values and broken cross-field rules throw ConfigError naming file, line and key).
 [[nodiscard]] DetectorConfig detector_config_from(const ConfigNode& node);
@@ -118,11 +141,11 @@ enum class [[nodiscard]] PlaneStatus {
   kFound,
   kNoHypothesis,   ///< no sampled plane met the angle and height constraints
   kTooFewLeft,     ///< wrong planes removed until fewer than min_remaining_fraction remained
-  kAttemptsUsed,   ///< max_plane_attempts planes found, none acceptable
+  kAttemptsUsed,   ///< max_attempts planes found, none acceptable
 };
 [[nodiscard]] std::string_view to_string(PlaneStatus status);
 
-/// The pallet plane in the world frame and its extent.
+/// A found horizontal plane (the pallet top, or the floor) in the world frame and its extent.
 struct SupportPlane {
   Plane plane;                    // world; normal points up (n.z > 0)
   Eigen::Isometry3d T_world_plane = Eigen::Isometry3d::Identity();  // z = normal, on the plane
@@ -194,9 +217,10 @@ struct DetectorWorkspace {
 std::size_t transform_to_world(const PointCloud& cloud, const Eigen::Isometry3d& T_world_camera,
                                DetectorWorkspace& workspace);
 
-/// Stage 2: the support plane of the points in workspace.valid, and its min-area box. Fills
-/// `plane` and workspace.height when kFound.
-PlaneStatus find_support_plane(const PointCloud& layout, const DetectorConfig& config,
+/// Stage 2: the horizontal plane `search` asks for among the points in workspace.valid, and its
+/// min-area box. Fills `plane` and workspace.height (every valid point's signed height above it)
+/// when kFound.
+PlaneStatus find_support_plane(const PointCloud& layout, const HorizontalPlaneSearch& search,
                                DetectorWorkspace& workspace, SupportPlane& plane);
 
 /// Stage 5: the cylinder test and fit of one cluster (`indices` into workspace.x/y/z).

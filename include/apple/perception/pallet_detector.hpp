@@ -1,15 +1,16 @@
 #pragma once
 // Pallet detection for the truck: from one depth cloud of a pallet front (a forward-looking camera
-// or lidar on the truck), the pallet's type, its pose (x, y, yaw) on the floor and its two fork
-// pockets.
+// or lidar on the truck), which of the known pallets (the catalogue's, catalog::PalletGeometry) and
+// which of its sides it sees, its pose (x, y, yaw) on the floor and its two fork pockets.
 //
 //   cloud (sensor frame) --T_world_camera--> world points (z up)
-//     -> floor: the support-plane RANSAC of detector.hpp with the plane near z = 0; heights above it
-//     -> band: points between band_min and band_max above the floor (the pallet is 0.13-0.144 m)
+//     -> floor: the horizontal-plane RANSAC of detector.hpp (find_support_plane) at z = 0; heights
+//        above it
+//     -> band: points between band_min and band_max above the floor (below the lowest known deck)
 //     -> face: seeded, bounded RANSAC for a vertical plane (two points and the floor normal) that
 //        faces the sensor, least-squares refined in the floor plane; its longest contiguous run of
 //        points along the face is the face extent
-//     -> size check: the extent must be as wide as a known pallet face (1.2, 0.8 or 0.6 m)
+//     -> size check: the extent must be as wide as a known pallet face (pallet_faces)
 //     -> pockets: a 1D occupancy profile along the face at pocket height (pocket_band): blocks are
 //        in the plane, pockets are gaps (no return, or points set back behind the face); exactly
 //        two gaps of the model's pocket width at the model's positions, and the deck underside at
@@ -26,9 +27,12 @@
 #include <cstddef>
 #include <cstdint>
 #include <numbers>
+#include <span>
+#include <string>
 #include <string_view>
 #include <vector>
 
+#include "apple/catalog/catalog.hpp"
 #include "apple/core/fields.hpp"
 #include "apple/core/geometry.hpp"
 #include "apple/core/point_cloud.hpp"
@@ -36,43 +40,11 @@
 
 namespace apple::perception {
 
-/// A block pallet: a top deck on three transverse boards on 3 x 3 blocks on three bottom boards,
-/// all boards `board` thick. Pallet frame: x along `length`, y along `width`, z up, origin at the
-/// centre of the footprint on the floor.
-struct PalletGeometry {
-  double length = 1.2;  // m, along x
-  double width = 0.8;   // m, along y
-  double height = 0.144;  // m, floor to top of the deck
-  double board = 0.022;   // m, board thickness (bottom boards, transverse boards, deck)
-  std::array<double, 3> block_x{0.145, 0.145, 0.145};  // m, block sizes along x (outer, middle, outer)
-  std::array<double, 3> block_y{0.100, 0.145, 0.100};  // m, block sizes along y
-  bool bottom_boards_along_x = true;  // else along y; the transverse boards run the other way
-};
-
-/// EUR pallet (EPAL 1): 1200 x 800 x 144 mm, blocks 145 mm along the long side and 100/145/100 mm
-/// along the short side: fork pockets 382.5 mm (long side, 22-122 mm high) and 227.5 mm (short
-/// side, 0-100 mm high).
-[[nodiscard]] PalletGeometry eur_pallet();
-/// EUR half pallet, 800 x 600 mm, 130 mm high as in the authors' model (../shared/FACTS.md). The
-/// block layout is *assumed* (nobody published it): a EUR pallet cut across its long side, so the
-/// 800 side is the EUR short side (blocks 100/145/100 mm, pockets 227.5 mm, 0-86 mm high) and the
-/// 600 side has 100 mm blocks (pockets 150 mm, 22-108 mm high).
-[[nodiscard]] PalletGeometry half_pallet();
-
-/// Which pallet face the sensor sees.
-enum class PalletType : std::uint8_t {
-  kEurLongSide,    ///< 1200 mm face of a EUR pallet (the pallet extends 0.8 m behind it)
-  kEurShortSide,   ///< 800 mm face of a EUR pallet (1.2 m deep)
-  kHalfLongSide,   ///< 800 mm face of a half pallet (0.6 m deep); told from kEurShortSide by the
-                   ///< pocket height (86 vs 100 mm)
-  kHalfShortSide,  ///< 600 mm face of a half pallet (0.8 m deep)
-};
-[[nodiscard]] std::string_view to_string(PalletType type);
-
 /// What a pallet face looks like from the front, in face coordinates: u along the face (0 at the
-/// centre), h above the floor.
+/// centre), h above the floor. A pallet's long side spans its x (length_m) and faces along its y.
 struct PalletFaceModel {
-  PalletType type = PalletType::kEurLongSide;
+  std::string pallet;         // the catalogue name of the pallet ("eur", "eur_half")
+  bool long_side = true;      // the face spans the pallet's length (else its width)
   double width = 0.0;         // m, face width
   double depth = 0.0;         // m, how far the pallet extends behind the face
   double height = 0.0;        // m
@@ -81,18 +53,20 @@ struct PalletFaceModel {
   double pocket_bottom = 0.0, pocket_top = 0.0;  // m above the floor
 };
 
-/// The face of `geometry` whose normal is the pallet's y axis (`long_side`: the face spans x) or
-/// its x axis.
-[[nodiscard]] PalletFaceModel face_model(const PalletGeometry& geometry, PalletType type, bool long_side);
-/// The four faces of eur_pallet() and half_pallet(), in PalletType order.
-[[nodiscard]] std::array<PalletFaceModel, 4> known_pallet_faces(const PalletGeometry& eur,
-                                                                const PalletGeometry& half);
+/// The face of `pallet` whose normal is the pallet's y axis (`long_side`: the face spans x) or its
+/// x axis. A EUR pallet's long side: 1.2 m wide, 0.8 m deep, pockets 382.5 mm at 22-122 mm.
+[[nodiscard]] PalletFaceModel face_model(const catalog::PalletGeometry& pallet, bool long_side);
+/// Every pallet's two faces, in the order of `pallets`, each pallet's long side first: face 2k is
+/// pallets[k]'s long side, 2k + 1 its short side.
+[[nodiscard]] std::vector<PalletFaceModel> pallet_faces(std::span<const catalog::PalletGeometry> pallets);
+/// "eur long side", "eur_half short side".
+[[nodiscard]] std::string face_name(const PalletFaceModel& face);
 
+/// The detector's tuning. Which pallets it knows is not tuning: detect_pallet takes them (the
+/// catalogue's).
 struct PalletDetectorConfig {
-  PalletGeometry eur = eur_pallet();
-  PalletGeometry half = half_pallet();
-
-  // Floor (the support-plane search of detector.hpp with h_pallet = 0).
+  // Floor: floor_search turns these into the HorizontalPlaneSearch of detector.hpp for a plane at
+  // height 0 of the world frame.
   double floor_tolerance = 0.08;   // m, accepted |floor height| in the world frame (a pallet top
                                    // at 0.13 m must not pass)
   double floor_alpha = 0.1745;     // rad, largest floor-normal angle from world z
@@ -144,8 +118,6 @@ struct PalletDetectorConfig {
   double pocket_top_tolerance = 0.025;  // m, |measured - model| deck underside above a pocket
 };
 
-/// The detector's tuning. `eur` and `half` are not fields: the pallet geometry comes from the
-/// catalogue.
 template <typename V>
 void visit_fields(V& v, PalletDetectorConfig& c) {
   v.field("floor_tolerance", c.floor_tolerance, "m, accepted |floor height| in the world frame", Range{0.0, 10.0});
@@ -188,6 +160,12 @@ void visit_fields(V& v, PalletDetectorConfig& c) {
   v.check(c.pocket_band_min < c.pocket_band_max, "pocket_band_min < pocket_band_max");
 }
 
+/// The floor search of `config`: a plane at height 0 of the world frame within floor_tolerance,
+/// floor_alpha of horizontal, inlier distance floor_threshold, min_floor_inliers, seeded by `seed`;
+/// the RANSAC mechanics are HorizontalPlaneSearch's defaults, and the retry loop stops only when
+/// fewer than 5 % of the points are left (a floor can be a small part of the view).
+[[nodiscard]] HorizontalPlaneSearch floor_search(const PalletDetectorConfig& config);
+
 enum class [[nodiscard]] PalletStatus : std::uint8_t {
   kFound,
   kEmptyCloud,     ///< no finite point
@@ -219,7 +197,7 @@ struct RejectedFace {
 
 struct PalletDetection {
   PalletStatus status = PalletStatus::kEmptyCloud;
-  PalletType type = PalletType::kEurLongSide;  // valid when kFound
+  PalletFaceModel model;        // the face found (model.pallet, model.long_side); valid when kFound
   // The face frame: origin at the centre of the front face's bottom edge on the floor, x along
   // the face normal into the pallet (the fork direction), z up. Valid when kFound.
   FloorPose pose;
@@ -253,6 +231,7 @@ struct PalletDetectorWorkspace {
   std::vector<float> deck_low;           // per bin: lowest face point above the pocket band
   std::vector<std::uint8_t> block;       // per bin: 1 block, 0 gap
   std::vector<double> scratch;
+  std::vector<PalletFaceModel> faces;    // pallet_faces of the known pallets
 };
 
 /// A vertical plane as a line in the floor frame (the frame of the floor's SupportPlane): unit
@@ -290,17 +269,22 @@ struct FaceProfile {
                                 const PalletDetectorConfig& config, PalletDetectorWorkspace& workspace,
                                 FaceProfile& profile);
 
-/// The best-matching known face for a measured profile, or kSizeMismatch / kNoPockets.
-[[nodiscard]] PalletStatus classify_face(const FaceProfile& profile, const PalletDetectorConfig& config,
-                                         PalletFaceModel& model);
+/// Stage 5: the best-matching face of `faces` (pallet_faces) for a measured profile: kFound and
+/// `model` set, or kSizeMismatch (no face of that width) / kNoPockets (none with its pockets).
+/// On a tie the earlier face wins.
+[[nodiscard]] PalletStatus classify_face(const FaceProfile& profile, std::span<const PalletFaceModel> faces,
+                                         const PalletDetectorConfig& config, PalletFaceModel& model);
 
-/// The whole pipeline. `cloud` in the sensor frame (organized or not); T_world_camera maps it into
-/// a world frame with z up and the floor near z = 0. Throws std::invalid_argument for a pose that
-/// is not a rigid transform or a cloud whose fields disagree.
+/// The whole pipeline: which face of which of `pallets` (the catalogue's: catalog.pallets) the
+/// sensor sees, and where. `cloud` in the sensor frame (organized or not); T_world_camera maps it
+/// into a world frame with z up and the floor near z = 0. Throws std::invalid_argument for no
+/// pallets, a pose that is not a rigid transform or a cloud whose fields disagree.
 [[nodiscard]] PalletDetection detect_pallet(const PointCloud& cloud, const Eigen::Isometry3d& T_world_camera,
+                                            std::span<const catalog::PalletGeometry> pallets,
                                             const PalletDetectorConfig& config,
                                             PalletDetectorWorkspace& workspace);
 [[nodiscard]] PalletDetection detect_pallet(const PointCloud& cloud, const Eigen::Isometry3d& T_world_camera,
+                                            std::span<const catalog::PalletGeometry> pallets,
                                             const PalletDetectorConfig& config = {});
 
 }  // namespace apple::perception

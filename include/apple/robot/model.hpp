@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <cassert>
 #include <filesystem>
 #include <optional>
 #include <stdexcept>
@@ -78,17 +79,28 @@ class Model {
   [[nodiscard]] const std::string& name() const { return name_; }
   [[nodiscard]] int dof() const { return static_cast<int>(joint_links_.size()); }
   [[nodiscard]] int num_links() const { return static_cast<int>(links_.size()); }
-  [[nodiscard]] const Link& link(int index) const { return links_.at(static_cast<std::size_t>(index)); }
+  /// 0 <= index < num_links() (asserted).
+  [[nodiscard]] const Link& link(int index) const noexcept {
+    assert(index >= 0 && index < num_links());
+    return links_[static_cast<std::size_t>(index)];
+  }
   [[nodiscard]] const std::vector<Link>& links() const { return links_; }
 
   /// Index of the link (frame) called `name`; throws ModelError naming it when there is none.
   [[nodiscard]] int link_index(std::string_view name) const;
   [[nodiscard]] std::optional<int> find_link(std::string_view name) const;
 
-  /// Link index that actuated joint `joint` moves.
-  [[nodiscard]] int joint_link(int joint) const { return joint_links_.at(static_cast<std::size_t>(joint)); }
+  /// Link index that actuated joint `joint` moves; 0 <= joint < dof() (asserted).
+  [[nodiscard]] int joint_link(int joint) const noexcept {
+    assert(joint >= 0 && joint < dof());
+    return joint_links_[static_cast<std::size_t>(joint)];
+  }
   [[nodiscard]] const std::string& joint_name(int joint) const;
-  [[nodiscard]] const JointLimits& limits(int joint) const { return limits_.at(static_cast<std::size_t>(joint)); }
+  /// 0 <= joint < dof() (asserted).
+  [[nodiscard]] const JointLimits& limits(int joint) const noexcept {
+    assert(joint >= 0 && joint < dof());
+    return limits_[static_cast<std::size_t>(joint)];
+  }
   [[nodiscard]] JointVector lower_limits() const;
   [[nodiscard]] JointVector upper_limits() const;
   [[nodiscard]] JointVector velocity_limits() const;

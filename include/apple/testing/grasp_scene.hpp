@@ -1,6 +1,6 @@
 #pragma once
 // The closed-loop grasp scene shared by the controller's closed-loop test and the `grasp` case of
-// `apple bench hqp`: a 0.5 l bottle (shared/FACTS.md) on the storage pallet beside the truck, a
+// `apple bench hqp`: a 0.5 l bottle (the catalogue's) on the storage pallet beside the truck, a
 // neighbouring bottle as a capsule obstacle and the pallet top as a plane obstacle, all in the
 // truck frame. Level 0 holds the joint limits and the obstacle distances, level 1 the demo's grasp
 // interval of the bottle, level 2 (added by the caller) the posture.
@@ -8,15 +8,16 @@
 #include <random>
 #include <vector>
 
+#include "apple/catalog/catalog.hpp"
 #include "apple/control/arm_controller.hpp"
 #include "apple/core/geometry.hpp"
 
 namespace apple::testing {
 
 struct GraspScene {
-  Eigen::Vector3d bottle_base = Eigen::Vector3d(0.75, -1.0, 0.144);
-  double bottle_radius = 0.033;  // m
-  double bottle_height = 0.25;   // m
+  Eigen::Vector3d bottle_base = Eigen::Vector3d::Zero();  // (0.75, -1.0) on the EUR pallet's deck
+  double bottle_radius = 0.0;  // m, the catalogue's bottle
+  double bottle_height = 0.0;  // m
   // The demo's interval: inner radius 3·sqrt(λ₂) + 0.07 m with λ₂ = r²/2 for points on the bottle's
   // surface, outer radius 0.04 m more, planes at 30 % and 70 % of the height, cones of 0.05 rad.
   double inner_radius = 0.0;  // m, set by grasp_scene()
@@ -30,13 +31,14 @@ struct GraspScene {
   Capsule neighbour;
   Plane pallet_top;
   double obstacle_margin = 0.02;  // m
-  /// The arm capsules that can reach the obstacles (links 3 to 7 and the gripper body).
-  std::vector<int> guarded_capsules = {3, 4, 5, 6, 7, 8};
+  /// The arm capsules that can reach the obstacles: the catalogue's `guarded` group.
+  std::vector<int> guarded_capsules;
   /// A configuration with the palm inside the interval; random starts are drawn around it.
   JointVector q_nominal;
 };
 
-[[nodiscard]] GraspScene grasp_scene();
+/// The scene for `model` (the APPLE arm) from the catalogue's bottle, EUR pallet and capsule groups.
+[[nodiscard]] GraspScene grasp_scene(const robot::Model& model, const catalog::Catalog& catalog);
 
 /// Level `level`: joint position and velocity limits, and every guarded capsule's distance to the
 /// neighbour and to the pallet top.

@@ -108,7 +108,7 @@ TEST_F(Controller, DumpedStackReplaysToTheSameSolution) {
   EXPECT_EQ(replayed.row_names[0][7], "joint velocity limits[0]");  // bounds follow general rows
   hqp::HqpWorkspace workspace(7, 20, 3);
   const hqp::HqpResult& result = hqp::solve(replayed.stack, workspace);
-  ASSERT_EQ(result.status, hqp::HqpStatus::solved);
+  ASSERT_EQ(result.status, hqp::HqpStatus::kSolved);
   for (int j = 0; j < 7; ++j) EXPECT_NEAR(result.x[static_cast<std::size_t>(j)], qdot[j], 1e-12);
 }
 

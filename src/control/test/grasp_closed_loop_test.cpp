@@ -10,8 +10,8 @@
 #include <random>
 
 #include "apple/control/arm_controller.hpp"
-#include "apple/testing/grasp_scene.hpp"
 #include "apple/control/task_library.hpp"
+#include "apple/testing/grasp_scene.hpp"
 
 namespace apple::control {
 namespace {
@@ -26,7 +26,8 @@ class GraspClosedLoop : public ::testing::Test {
  protected:
   robot::Model model = robot::Model::from_urdf_file(kUrdfPath);
   int palm = model.link_index("palm");
-  apple::testing::GraspScene scene = apple::testing::grasp_scene();
+  apple::testing::GraspScene scene =
+      apple::testing::grasp_scene(model, catalog::load_catalog(std::string(APPLE_SOURCE_ROOT) + "/models/apple/catalog.yaml"));
 
   /// True when the palm pose lies in the real (not the aimed-at) interval.
   bool inside_interval(const robot::KinematicsData& data, std::string& why) const {

@@ -28,13 +28,13 @@ TEST(HqpSolveAllocation, NoHeapAllocationAfterTheWorkspaceIsBuilt) {
     for (const Stack& stack : stacks) {
       for (const bool warm : {false, true, true}) {
         int iterations = 0;
-        HqpStatus status = HqpStatus::bad_input;
+        HqpStatus status = HqpStatus::kBadInput;
         const std::int64_t count = allocations_during([&] {
           const HqpResult& result = solve(stack, *ws, {.warm_start = warm});
           status = result.status;
           iterations = result.iterations;
         });
-        EXPECT_EQ(status, HqpStatus::solved);
+        EXPECT_EQ(status, HqpStatus::kSolved);
         EXPECT_GT(iterations, 0);
         EXPECT_EQ(count, 0);
       }
@@ -43,7 +43,7 @@ TEST(HqpSolveAllocation, NoHeapAllocationAfterTheWorkspaceIsBuilt) {
   // Bad input is reported without allocating either.
   Stack bad = apple::testing::make_stack_b();
   bad.levels[1].lb[0] = std::nan("");
-  const std::int64_t count = allocations_during([&] { EXPECT_EQ(solve(bad, workspace).status, HqpStatus::bad_input); });
+  const std::int64_t count = allocations_during([&] { EXPECT_EQ(solve(bad, workspace).status, HqpStatus::kBadInput); });
   EXPECT_EQ(count, 0);
 }
 

@@ -112,7 +112,7 @@ TEST(HqpSolve, MatchesOracleOnRandomStacks) {
     const Stack stack = random_stack(seed, kind);
     workspace.reset_warm_start();
     const HqpResult& result = solve(stack, workspace, {.warm_start = false});
-    ASSERT_EQ(result.status, HqpStatus::solved);
+    ASSERT_EQ(result.status, HqpStatus::kSolved);
     const ReferenceResult oracle = solve_reference(stack);
     ASSERT_TRUE(oracle.converged);
     const std::vector<double> fast = level_violations(stack, result.x_vector());
@@ -140,7 +140,7 @@ TEST(HqpSolve, WideWorkspaceMatchesTheOracle) {
     SCOPED_TRACE("seed " + std::to_string(seed) + " kind " + kind_name(kind));
     const Stack stack = random_stack(seed, kind);
     const HqpResult& result = solve(stack, workspace, {.warm_start = i % 2 == 0});
-    ASSERT_EQ(result.status, HqpStatus::solved);
+    ASSERT_EQ(result.status, HqpStatus::kSolved);
     const ReferenceResult oracle = solve_reference(stack);
     ASSERT_TRUE(oracle.converged);
     const std::vector<double> fast = level_violations(stack, result.x_vector());
@@ -162,11 +162,11 @@ TEST(HqpSolve, LowerLevelsNeverDegradeHigherOnes) {
     SCOPED_TRACE("seed " + std::to_string(seed) + " kind " + kind_name(kind));
     const Stack stack = random_stack(seed, kind);
     const HqpResult& full = solve(stack, full_workspace, {.warm_start = false});
-    ASSERT_EQ(full.status, HqpStatus::solved);
+    ASSERT_EQ(full.status, HqpStatus::kSolved);
     const std::vector<double> full_violation = full.violation;
     for (int levels = 1; levels < static_cast<int>(stack.levels.size()); ++levels) {
       const HqpResult& part = solve(truncated(stack, levels), part_workspace, {.warm_start = false});
-      ASSERT_EQ(part.status, HqpStatus::solved);
+      ASSERT_EQ(part.status, HqpStatus::kSolved);
       for (int p = 0; p < levels; ++p) {
         SCOPED_TRACE("truncated to " + std::to_string(levels) + " levels, level " + std::to_string(p));
         EXPECT_NEAR(full_violation[static_cast<std::size_t>(p)], part.violation[static_cast<std::size_t>(p)],
@@ -185,7 +185,7 @@ TEST(HqpSolve, WarmStartGivesTheColdAnswer) {
     SCOPED_TRACE("seed " + std::to_string(seed) + " kind " + kind_name(kind));
     Stack stack = random_stack(seed, kind);
     // Tick 1 fills the warm start; tick 2 re-solves it; tick 3 solves a perturbed stack.
-    ASSERT_EQ(solve(stack, warm_workspace).status, HqpStatus::solved);
+    ASSERT_EQ(solve(stack, warm_workspace).status, HqpStatus::kSolved);
     for (int tick = 2; tick <= 3; ++tick) {
       SCOPED_TRACE("tick " + std::to_string(tick));
       if (tick == 3) {
@@ -198,11 +198,11 @@ TEST(HqpSolve, WarmStartGivesTheColdAnswer) {
         }
       }
       const HqpResult& warm = solve(stack, warm_workspace);
-      ASSERT_EQ(warm.status, HqpStatus::solved);
+      ASSERT_EQ(warm.status, HqpStatus::kSolved);
       const std::vector<double> warm_violation = warm.violation;
       const Eigen::VectorXd warm_x = warm.x_vector();
       const HqpResult& cold = solve(stack, cold_workspace, {.warm_start = false});
-      ASSERT_EQ(cold.status, HqpStatus::solved);
+      ASSERT_EQ(cold.status, HqpStatus::kSolved);
       for (std::size_t p = 0; p < warm_violation.size(); ++p) {
         EXPECT_NEAR(warm_violation[p], cold.violation[p], kTolerance * scale_of(cold.violation));
       }
@@ -223,14 +223,14 @@ TEST(HqpSolve, TwoConflictingLevelsByHand) {
   stack.levels = {top, bottom};
   HqpWorkspace workspace(2, 4, 2);
   const HqpResult& result = solve(stack, workspace);
-  ASSERT_EQ(result.status, HqpStatus::solved);
+  ASSERT_EQ(result.status, HqpStatus::kSolved);
   EXPECT_NEAR(result.x[0], 0.5, 1e-12);
   EXPECT_NEAR(result.x[1], 1.5, 1e-12);
   EXPECT_NEAR(result.violation[0], 0.0, 1e-12);
   EXPECT_NEAR(result.violation[1], 2.5, 1e-12);
-  EXPECT_EQ(result.active_set(0)[0], RowState::fixed);
-  EXPECT_EQ(result.active_set(0)[1], RowState::at_upper);
-  EXPECT_EQ(result.active_set(1)[0], RowState::fixed);
+  EXPECT_EQ(result.active_set(0)[0], RowState::kFixed);
+  EXPECT_EQ(result.active_set(0)[1], RowState::kAtUpper);
+  EXPECT_EQ(result.active_set(1)[0], RowState::kFixed);
 }
 
 TEST(HqpSolve, InfeasibleTopLevelIsMetInTheLeastSquaresSense) {
@@ -245,7 +245,7 @@ TEST(HqpSolve, InfeasibleTopLevelIsMetInTheLeastSquaresSense) {
   stack.levels = {top, bottom};
   HqpWorkspace workspace(1, 2, 2);
   const HqpResult& result = solve(stack, workspace);
-  ASSERT_EQ(result.status, HqpStatus::solved);
+  ASSERT_EQ(result.status, HqpStatus::kSolved);
   EXPECT_NEAR(result.x[0], 2.0, 1e-12);
   EXPECT_NEAR(result.violation[0], std::sqrt(2.0), 1e-12);
   EXPECT_NEAR(result.violation[1], 8.0, 1e-12);
@@ -255,7 +255,7 @@ TEST(HqpSolve, ExampleStacksMatchTheOracle) {
   HqpWorkspace workspace(7, 20, 4);
   for (const Stack& stack : {apple::testing::make_stack_a(), apple::testing::make_stack_b(), apple::testing::make_grasp_like_stack()}) {
     const HqpResult& result = solve(stack, workspace, {.warm_start = false});
-    ASSERT_EQ(result.status, HqpStatus::solved);
+    ASSERT_EQ(result.status, HqpStatus::kSolved);
     const ReferenceResult oracle = solve_reference(stack);
     const ReferenceResult cascade = solve_plain_cascade(stack);
     for (std::size_t p = 0; p < stack.levels.size(); ++p) {
@@ -268,7 +268,7 @@ TEST(HqpSolve, ExampleStacksMatchTheOracle) {
 TEST(HqpSolve, MaxIterationsIsReported) {
   HqpWorkspace workspace(7, 20, 4);
   const HqpResult& result = solve(apple::testing::make_grasp_like_stack(), workspace, {.max_iterations = 2});
-  EXPECT_EQ(result.status, HqpStatus::max_iterations);
+  EXPECT_EQ(result.status, HqpStatus::kMaxIterations);
   EXPECT_EQ(result.iterations, 2);
 }
 
@@ -282,15 +282,15 @@ struct BadCase {
 TEST(HqpSolve, BadInputNamesLevelAndRow) {
   HqpWorkspace workspace(7, 20, 4);
   const BadCase cases[] = {
-      {"nan in A", 2, 1, BadInputReason::non_finite_coefficient},
-      {"inf in A", 1, 0, BadInputReason::non_finite_coefficient},
-      {"nan lb", 1, 2, BadInputReason::nan_bound},
-      {"lb > ub", 3, 4, BadInputReason::lower_above_upper},
-      {"bound lb > ub", 0, 3, BadInputReason::lower_above_upper},
-      {"bound variable", 0, 5, BadInputReason::variable_out_of_range},
-      {"columns", 2, -1, BadInputReason::size_mismatch},
-      {"x_ref", -1, -1, BadInputReason::size_mismatch},
-      {"too many rows", 1, -1, BadInputReason::exceeds_workspace},
+      {"nan in A", 2, 1, BadInputReason::kNonFiniteCoefficient},
+      {"inf in A", 1, 0, BadInputReason::kNonFiniteCoefficient},
+      {"nan lb", 1, 2, BadInputReason::kNanBound},
+      {"lb > ub", 3, 4, BadInputReason::kLowerAboveUpper},
+      {"bound lb > ub", 0, 3, BadInputReason::kLowerAboveUpper},
+      {"bound variable", 0, 5, BadInputReason::kVariableOutOfRange},
+      {"columns", 2, -1, BadInputReason::kSizeMismatch},
+      {"x_ref", -1, -1, BadInputReason::kSizeMismatch},
+      {"too many rows", 1, -1, BadInputReason::kExceedsWorkspace},
   };
   for (const BadCase& c : cases) {
     SCOPED_TRACE(c.what);
@@ -308,13 +308,13 @@ TEST(HqpSolve, BadInputNamesLevelAndRow) {
       for (int i = 0; i < 20; ++i) stack.levels[1].add_row(Eigen::RowVectorXd::Zero(7), 0.0, 0.0);
     }
     const HqpResult& result = solve(stack, workspace);
-    EXPECT_EQ(result.status, HqpStatus::bad_input);
+    EXPECT_EQ(result.status, HqpStatus::kBadInput);
     EXPECT_EQ(result.bad.level, c.level);
     EXPECT_EQ(result.bad.row, c.row);
     EXPECT_EQ(result.bad.reason, c.reason);
   }
   // The workspace still solves good stacks afterwards.
-  EXPECT_EQ(solve(apple::testing::make_stack_a(), workspace).status, HqpStatus::solved);
+  EXPECT_EQ(solve(apple::testing::make_stack_a(), workspace).status, HqpStatus::kSolved);
 }
 
 TEST(HqpWorkspace, RejectsEmptySizes) { EXPECT_THROW(HqpWorkspace(0, 1, 1), std::invalid_argument); }

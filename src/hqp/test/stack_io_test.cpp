@@ -82,7 +82,7 @@ TEST(StackIo, ExampleFilesSolve) {
     SCOPED_TRACE(name);
     const StackFile file = read_stack_file(std::string(APPLE_SOURCE_ROOT) + "/src/hqp/test/data/" + name);
     const HqpResult& result = solve(file.stack, workspace);
-    EXPECT_EQ(result.status, HqpStatus::solved);
+    EXPECT_EQ(result.status, HqpStatus::kSolved);
   }
 }
 

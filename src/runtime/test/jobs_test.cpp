@@ -3,6 +3,8 @@
 
 #include "apple/runtime/jobs.hpp"
 
+#include "apple/testing/allocation_counter.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -231,6 +233,19 @@ TEST(JobRunnerDeterministic, TimingsListTheJobsThatRanInFinishOrder) {
   EXPECT_GE(timings[0].wall_s, 0.0);
   EXPECT_EQ(timings[1].name, "gamma");
   EXPECT_TRUE(timings[1].cancelled);
+}
+
+TEST(JobRunnerDeterministic, PollCancelAndReleaseAllocateNothing) {
+  // What the control tick calls: poll every tick, cancel and release once.
+  JobRunner runner(JobMode::kDeterministic);
+  const JobId id = runner.start("test", [](const CancelToken&) {});
+  const std::int64_t before = apple::testing::allocation_count();
+  for (int tick = 0; tick < 100; ++tick) EXPECT_EQ(runner.poll(id), JobState::kQueued);
+  runner.cancel(id);
+  EXPECT_EQ(runner.poll(id), JobState::kCancelled);
+  runner.release(id);
+  EXPECT_EQ(runner.poll(id), JobState::kNone);
+  EXPECT_EQ(apple::testing::allocation_count(), before);
 }
 
 TEST(JobRunnerDeterministic, ToStringNamesEveryState) {

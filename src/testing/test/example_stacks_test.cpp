@@ -23,9 +23,9 @@ TEST(ExampleStacks, ShapesAreAsDocumented) {
   EXPECT_EQ(g.levels[0].rows(), 17);
   EXPECT_EQ(g.levels[1].rows(), 6);
   EXPECT_EQ(g.levels[2].rows(), 7);
-  EXPECT_EQ(validate(a).reason, BadInputReason::none);
-  EXPECT_EQ(validate(b).reason, BadInputReason::none);
-  EXPECT_EQ(validate(g).reason, BadInputReason::none);
+  EXPECT_EQ(validate(a).reason, BadInputReason::kNone);
+  EXPECT_EQ(validate(b).reason, BadInputReason::kNone);
+  EXPECT_EQ(validate(g).reason, BadInputReason::kNone);
 }
 
 TEST(ExampleStacks, AreDeterministic) {
@@ -37,7 +37,7 @@ TEST(ExampleStacks, InequalitiesAreActiveAtTheSolution) {
   HqpWorkspace workspace(7, 20, 4);
   auto count_active = [](const HqpResult& result, int level) {
     int active = 0;
-    for (RowState s : result.active_set(level)) active += s == RowState::at_lower || s == RowState::at_upper ? 1 : 0;
+    for (RowState s : result.active_set(level)) active += s == RowState::kAtLower || s == RowState::kAtUpper ? 1 : 0;
     return active;
   };
   const HqpResult& b = solve(apple::testing::make_stack_b(), workspace);
