@@ -14,6 +14,7 @@ ArmController::ArmController(const robot::Model& model, ArmControllerConfig conf
 
 TaskId ArmController::add(std::unique_ptr<Task> task, int level, TaskDynamics dynamics) {
   if (!task) throw std::invalid_argument("ArmController::add: null task");
+  task->check_model(model_);
   entries_.push_back({.id = next_id_, .level = level, .task = std::move(task), .bounds = nullptr,
                       .dynamics = dynamics});
   layout_dirty_ = true;
@@ -155,6 +156,7 @@ const ArmTickResult& ArmController::tick(const JointVector& q) {
 }
 
 hqp::StackFile ArmController::stack_file() const {
+  if (layout_dirty_) throw std::logic_error("ArmController::stack_file: the tasks changed since the last tick; tick first");
   hqp::StackFile file{.stack = stack_, .variable_names = {}, .level_names = {}, .row_names = {}};
   for (int j = 0; j < model_.dof(); ++j) file.variable_names.push_back(model_.joint_name(j));
   file.level_names.resize(stack_.levels.size());

@@ -70,6 +70,13 @@ void FrameOrientation::evaluate(const TaskContext& context, TaskRows& out) const
   out.J = inverse_left_jacobian(e) * J.bottomRows<3>();
 }
 
+void Posture::check_model(const robot::Model& model) const {
+  if (q_ref_.size() != model.dof()) {
+    throw std::invalid_argument("posture: " + std::to_string(q_ref_.size()) + " joint values for " + model.name() + ", which has " +
+                                std::to_string(model.dof()) + " joints");
+  }
+}
+
 void Posture::evaluate(const TaskContext& context, TaskRows& out) const {
   out.e = context.q - q_ref_;
   out.e_lower.setZero();

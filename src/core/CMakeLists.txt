@@ -1,3 +1,4 @@
+# core: geometry and distances, SE(3), JointVector, PointCloud, Status, Log, YAML config and field lists, statistics, data_root.
 apple_add_library(core
   SOURCES status.cpp log.cpp config.cpp fields.cpp se3.cpp distance.cpp point_cloud.cpp statistics.cpp data_root.cpp
   DEPS Eigen3::Eigen fmt::fmt

@@ -1,4 +1,4 @@
-# Evaluations in simulation behind `apple eval`: randomized grasp trials.
+# eval: evaluations in simulation behind `apple eval` (randomized grasp trials).
 apple_add_library(eval SOURCES grasp_trial.cpp
   DEPS apple::core apple::robot apple::control apple::grasp apple::gripper apple::perception apple::skills apple::sim
   PRIVATE_DEPS fmt::fmt)

@@ -1,3 +1,4 @@
+# hqp: the hierarchical least-squares solver, its oracle and the stack file format; knows no robot.
 apple_add_library(hqp
   SOURCES solver.cpp reference.cpp stack_io.cpp
   DEPS Eigen3::Eigen

@@ -1,3 +1,4 @@
+# robot: the kinematic model from URDF, forward kinematics, Jacobians, link capsules; the KDL adapter.
 apple_add_library(robot
   SOURCES model.cpp kinematics.cpp
   DEPS apple::core
@@ -11,3 +12,4 @@ apple_add_library(robot_kdl
 
 apple_add_test(robot_model_test SOURCES test/model_test.cpp DEPS apple::robot)
 apple_add_test(robot_kinematics_test SOURCES test/kinematics_test.cpp DEPS apple::robot apple::robot_kdl apple_allocation_counter)
+apple_add_test(robot_other_arms_test SOURCES test/other_arms_test.cpp DEPS apple::robot apple::robot_kdl)

@@ -1,4 +1,5 @@
-# The only library that creates threads (see include/apple/runtime/jobs.hpp).
+# runtime: the job seam that runs deliberation off the control tick; the only library that creates
+# threads (include/apple/runtime/jobs.hpp).
 find_package(Threads REQUIRED)
 
 apple_add_library(runtime SOURCES jobs.cpp DEPS apple::core Threads::Threads)

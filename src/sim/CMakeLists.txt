@@ -1,3 +1,4 @@
+# sim: the MuJoCo world of a scenario behind the hardware interfaces.
 find_package(PNG REQUIRED)
 find_package(OpenGL REQUIRED COMPONENTS EGL)
 

@@ -1,3 +1,4 @@
+# skills: what the robot can do as pure tick functions (pick and place), their recipes and planning.
 apple_add_library(skills
   SOURCES targets.cpp pick_recipes.cpp cycle_planner.cpp pick_place.cpp
   DEPS apple::core apple::catalog apple::interfaces apple::runtime apple::robot apple::control apple::grasp apple::gripper

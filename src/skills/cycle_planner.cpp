@@ -5,14 +5,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "text_internal.hpp"
+
 namespace apple::skills {
 namespace {
-
-Capsule upright_capsule(const Eigen::Vector3d& base, double height, double radius) {
-  return {.a = base, .b = base + Eigen::Vector3d(0.0, 0.0, height), .radius = radius};
-}
-
-std::string point_text(const Eigen::Vector3d& p) { return fmt::format("({:.3f}, {:.3f}, {:.3f})", p.x(), p.y(), p.z()); }
 
 Cylinder upright_object(const perception::DetectedCylinder& c) {
   return {.base = c.center - 0.5 * c.height * c.axis, .axis = c.axis, .radius = c.radius, .height = c.height};
@@ -21,16 +17,18 @@ Cylinder upright_object(const perception::DetectedCylinder& c) {
 /// The detected neighbours of target `index`: storage goods near it guard the arm, the nearer ones
 /// its open fingers.
 PickScene scene_around(const std::vector<perception::DetectedCylinder>& cylinders, int index, const std::vector<Sphere>& lying,
-                       double neighbour_radius_m, double finger_reach_m) {
+                       const PickPlaceConfig& config, double finger_reach_m) {
   PickScene scene{.storage_goods = {}, .lying_goods = lying, .neighbours = {}, .placed = {}};
   const Eigen::Vector3d& center = cylinders[static_cast<std::size_t>(index)].center;
   for (std::size_t i = 0; i < cylinders.size(); ++i) {
     const perception::DetectedCylinder& other = cylinders[i];
     const double distance = (other.center - center).head<2>().norm();
-    if (static_cast<int>(i) == index || distance > 2.0 * neighbour_radius_m) continue;
+    if (static_cast<int>(i) == index || distance > 2.0 * config.target.neighbour_radius_m) continue;
     const Eigen::Vector3d base = other.center - 0.5 * other.height * other.axis;
-    scene.storage_goods.push_back(upright_capsule(base, other.height, other.radius + 0.005));
-    if (distance < finger_reach_m) scene.neighbours.push_back(upright_capsule(base, other.height, other.radius + 0.003));
+    scene.storage_goods.push_back(upright_capsule(base, other.height, other.radius + config.safety.goods_inflation_m));
+    if (distance < finger_reach_m) {
+      scene.neighbours.push_back(upright_capsule(base, other.height, other.radius + config.safety.neighbour_inflation_m));
+    }
   }
   return scene;
 }
@@ -168,7 +166,7 @@ void CyclePlanner::plan(const PlanRequest& request, const runtime::CancelToken& 
       return;
     }
     const perception::DetectedCylinder& cylinder = detection.cylinders[static_cast<std::size_t>(c.index)];
-    PickScene scene = scene_around(detection.cylinders, c.index, lying, config_.target.neighbour_radius_m, geometry_.finger_reach_m);
+    PickScene scene = scene_around(detection.cylinders, c.index, lying, config_, geometry_.finger_reach_m);
     scene.placed = placed;
     for (const bool upside_down : {false, true}) {
       const PickTarget target = make_pick_target(upright_object(cylinder), cylinder.center, c.approach, c.sector, upside_down, config_);
@@ -182,7 +180,7 @@ void CyclePlanner::plan(const PlanRequest& request, const runtime::CancelToken& 
         plan.slot = slot;
         plan.event = fmt::format("{} objects detected; target at {} r {:.3f} m, approach from {:.0f} deg (sector +-{:.0f} deg), "
                                  "palm {}, wrist reach {:.2f} m",
-                                 detection.cylinders.size(), point_text(cylinder.center), cylinder.radius,
+                                 detection.cylinders.size(), detail::point_text(cylinder.center), cylinder.radius,
                                  std::atan2(c.approach.y(), c.approach.x()) * 180.0 / M_PI, c.sector.half_angle * 180.0 / M_PI,
                                  upside_down ? "upside down" : "upright", c.wrist_reach_m);
         return;

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "text_internal.hpp"
+
 
 namespace apple::skills {
 namespace {
@@ -20,12 +22,6 @@ Reason reason_of(gripper::GraspFailure failure) {
     case gripper::GraspFailure::kNone: return Reason::kDriverFault;
   }
   return Reason::kDriverFault;
-}
-
-std::string point_text(const Eigen::Vector3d& p) { return fmt::format("({:.3f}, {:.3f}, {:.3f})", p.x(), p.y(), p.z()); }
-
-Capsule upright_capsule(const Eigen::Vector3d& base, double height, double radius) {
-  return {.a = base, .b = base + Eigen::Vector3d(0.0, 0.0, height), .radius = radius};
 }
 
 void check_joint_vector(const robot::Model& model, const JointVector& q, const char* name, bool within_limits) {
@@ -159,7 +155,7 @@ void PickPlaceSkill::fail_attempt(Reason reason, std::string text, const SkillIn
   executor_.open();  // from failed (UT: zero current already) or holding: release and open
   // The object may still stand where it was: an obstacle on the way out (retreat, sensing).
   const Cylinder& object = attempt_.target.object;
-  scene_.storage_goods.push_back(upright_capsule(object.base, object.height, object.radius + 0.005));
+  scene_.storage_goods.push_back(upright_capsule(object.base, object.height, object.radius + config_.safety.goods_inflation_m));
   enter(PickPhase::kRetreat, input, fmt::format("attempt failed: {} ({}); retreat and detect again", to_string(reason), text));
 }
 
@@ -325,7 +321,7 @@ const SkillOutput& PickPlaceSkill::tick(const SkillInput& input) {
                                : move_error_at(q) < m.move_tolerance_m;
       if (reached) {
         if (phase_ == PickPhase::kLift) {
-          enter(PickPhase::kTransfer, input, fmt::format("lifted; transfer to slot {} at {}", attempt_.slot, point_text(slot)));
+          enter(PickPhase::kTransfer, input, fmt::format("lifted; transfer to slot {} at {}", attempt_.slot, detail::point_text(slot)));
         } else if (phase_ == PickPhase::kTransfer) {
           enter(PickPhase::kPlace, input, "over the slot; place");
         } else {

@@ -17,10 +17,6 @@ using control::TaskDynamics;
 
 namespace {
 
-Capsule upright_capsule(const Eigen::Vector3d& base, double height, double radius) {
-  return {.a = base, .b = base + Eigen::Vector3d(0.0, 0.0, height), .radius = radius};
-}
-
 TaskDynamics obstacle_dynamics(const SafetyConfig& s) { return {.gain = s.obstacle_gain}; }
 TaskDynamics move_dynamics(const MotionConfig& m) { return {.gain = m.move_gain, .max_rate = m.move_max_rate}; }
 TaskDynamics near_goods_dynamics(const MotionConfig& m) { return {.gain = m.near_goods_gain, .max_rate = m.near_goods_max_rate}; }
@@ -60,6 +56,10 @@ const Eigen::Vector3d& slot_of(const PhaseContext& c, PickPhase phase) {
 }
 
 }  // namespace
+
+Capsule upright_capsule(const Eigen::Vector3d& base, double height, double radius) {
+  return {.a = base, .b = base + Eigen::Vector3d(0.0, 0.0, height), .radius = radius};
+}
 
 const char* to_string(PickPhase phase) {
   switch (phase) {
@@ -163,7 +163,7 @@ control::TaskStack held_object_tasks(const PhaseContext& c) {
   const robot::LinkCapsule capsule{.link = c.geometry.palm_link,
                                    .a_link = held.base_in_palm,
                                    .b_link = held.base_in_palm + held.height_m * held.axis_in_palm,
-                                   .radius = held.radius_m + 0.005};
+                                   .radius = held.radius_m + s.goods_inflation_m};
   control::TaskStack stack;
   for (const int link_capsule : c.geometry.near_held_object) {
     stack.add(std::make_unique<control::CapsuleSeparation>(capsule, ModelCapsule{link_capsule}, s.goods_margin_m), 0, obstacle_dynamics(s));

@@ -1,4 +1,4 @@
-# Test fixtures and the driver contract checks (include/apple/testing): for tests, benchmarks and
+# testing: test fixtures and the driver contract checks (include/apple/testing): for tests, benchmarks and
 # hardware adapters' own tests, never linked into a capability library. The contract headers are
 # header-only and need GTest from whoever includes them.
 apple_add_library(testing

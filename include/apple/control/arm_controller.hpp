@@ -47,6 +47,7 @@ class ArmController {
   explicit ArmController(const robot::Model& model, ArmControllerConfig config = {});
 
   /// Adds a task at priority `level` (0 is the highest; gaps are fine, levels are compacted).
+  /// Throws std::invalid_argument for a task that cannot work on the model (Task::check_model).
   TaskId add(std::unique_ptr<Task> task, int level, TaskDynamics dynamics = {});
   TaskId add(std::unique_ptr<JointVelocityBounds> bounds, int level);
   /// Throws std::out_of_range for an unknown id.
@@ -71,7 +72,8 @@ class ArmController {
   [[nodiscard]] int levels() const { return static_cast<int>(stack_.levels.size()); }
   /// The last tick's stack with its variables named after the joints, its levels by their user
   /// priority and every row by its task ("point inside cylinder[0]"), for hqp::write_stack_file:
-  /// a misbehaving tick replays offline with `apple hqp solve FILE`. Allocates.
+  /// a misbehaving tick replays offline with `apple hqp solve FILE`. Allocates. Throws
+  /// std::logic_error when the tasks changed since the last tick (there is no such stack yet).
   [[nodiscard]] hqp::StackFile stack_file() const;
   /// Name of a task, for messages.
   [[nodiscard]] std::string name(TaskId id) const;

@@ -53,6 +53,9 @@ class Task {
   [[nodiscard]] virtual int rows() const = 0;
   /// Fills every row of `out`. Must not allocate.
   virtual void evaluate(const TaskContext& context, TaskRows& out) const = 0;
+  /// Throws std::invalid_argument naming the mismatch when the task cannot work on `model` (a
+  /// posture of another size). The controller calls it when the task is added.
+  virtual void check_model(const robot::Model& /*model*/) const {}
   /// A short human-readable name for logs and stack dumps ("palm inside shell").
   [[nodiscard]] virtual std::string name() const = 0;
 };

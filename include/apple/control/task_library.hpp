@@ -67,6 +67,7 @@ class Posture final : public Task {
   explicit Posture(JointVector q_ref) : q_ref_(std::move(q_ref)) {}
   [[nodiscard]] int rows() const override { return static_cast<int>(q_ref_.size()); }
   void evaluate(const TaskContext& context, TaskRows& out) const override;
+  void check_model(const robot::Model& model) const override;
   [[nodiscard]] std::string name() const override { return "posture"; }
 
  private:

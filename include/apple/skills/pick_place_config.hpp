@@ -61,6 +61,8 @@ struct SafetyConfig {
   double goods_margin_m = 0.015;          // arm capsules from neighbouring and placed goods
   double finger_margin_m = 0.008;         // open-finger spheres from the neighbouring goods
   double obstacle_gain = 20.0;            // 1/s
+  double goods_inflation_m = 0.005;       // a detected good's capsule against the arm and the held object: its radius plus this
+  double neighbour_inflation_m = 0.003;   // a neighbour's capsule against the open fingers' spheres
   double placed_inflation_m = 0.007;      // a placed good's capsule: its detected radius plus this
   double lying_goods_radius_m = 0.125;    // a knocked-over good: a sphere this big round its points (half a bottle)
 };
@@ -155,6 +157,9 @@ void visit_fields(V& v, SafetyConfig& s) {
   v.field("goods_margin_m", s.goods_margin_m, "m, capsules off the goods", NonNegative{});
   v.field("finger_margin_m", s.finger_margin_m, "m, open-finger spheres off the neighbours", NonNegative{});
   v.field("obstacle_gain", s.obstacle_gain, "1/s", Positive{});
+  v.field("goods_inflation_m", s.goods_inflation_m, "m, a detected good's (or the held object's) capsule radius over its detected one",
+          NonNegative{});
+  v.field("neighbour_inflation_m", s.neighbour_inflation_m, "m, a neighbour's capsule radius against the open fingers", NonNegative{});
   v.field("placed_inflation_m", s.placed_inflation_m, "m, a placed good's capsule radius over its detected one", NonNegative{});
   v.field("lying_goods_radius_m", s.lying_goods_radius_m, "m, obstacle sphere round a knocked-over good", Positive{});
 }

@@ -65,6 +65,9 @@ struct PickGeometry {
 [[nodiscard]] PickGeometry resolve_pick_geometry(const robot::Model& model, const catalog::Catalog& catalog,
                                                  const PickPlaceConfig& config);
 
+/// The capsule round an upright good standing on `base` (truck base frame, z up).
+[[nodiscard]] Capsule upright_capsule(const Eigen::Vector3d& base, double height, double radius);
+
 /// What the arm must keep clear of, truck base frame.
 struct PickScene {
   std::vector<Capsule> storage_goods;  // the target's detected neighbours (and failed targets), inflated
