@@ -65,6 +65,7 @@ void ConfigNode::fail(std::string_view what) const {
 }
 
 bool ConfigNode::is_map() const { return node_->IsMap(); }
+bool ConfigNode::is_null() const { return node_->IsNull(); }
 bool ConfigNode::is_sequence() const { return node_->IsSequence(); }
 std::size_t ConfigNode::size() const { return node_->size(); }
 

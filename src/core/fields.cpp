@@ -13,17 +13,6 @@ std::string Size::text() const { return fmt::format("size {}", n); }
 
 namespace detail {
 
-bool is_null(const ConfigNode& node) {
-  if (node.is_map() || node.is_sequence()) return false;
-  // ConfigNode has no null test: every scalar reads as a string, a null does not.
-  try {
-    (void)node.as<std::string>();
-    return false;
-  } catch (const ConfigError&) {
-    return true;
-  }
-}
-
 std::vector<double> read_numbers(const ConfigNode& node, std::optional<std::size_t> exact, std::size_t max) {
   auto numbers = node.as<std::vector<double>>();
   if (exact && numbers.size() != *exact) node.fail(fmt::format("expected {} numbers, got {}", *exact, numbers.size()));
@@ -89,7 +78,7 @@ std::string join_constraints(const std::vector<std::string>& texts) {
 }  // namespace detail
 
 FieldReader::FieldReader(ConfigNode node) : node_(std::move(node)) {
-  if (!node_.is_map() && !detail::is_null(node_)) node_.fail("expected a map");
+  if (!node_.is_map() && !node_.is_null()) node_.fail("expected a map");
 }
 
 void FieldReader::check(bool ok, std::string_view rule) {

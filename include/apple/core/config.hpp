@@ -56,6 +56,8 @@ class ConfigNode {
   }
 
   [[nodiscard]] bool is_map() const;
+  /// A YAML null: `~`, `null`, or a key without a value.
+  [[nodiscard]] bool is_null() const;
   [[nodiscard]] bool is_sequence() const;
   [[nodiscard]] std::size_t size() const;
   /// Element `index` of a sequence.

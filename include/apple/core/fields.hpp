@@ -171,8 +171,6 @@ inline constexpr bool kLeaf = std::is_same_v<T, double> || std::is_same_v<T, int
 
 // The non-template halves, in fields.cpp.
 
-/// True for a YAML null (`~`, `null` or a key without a value).
-[[nodiscard]] bool is_null(const ConfigNode& node);
 /// A sequence of numbers of exactly `exact` or at most `max` elements; the error names the count.
 [[nodiscard]] std::vector<double> read_numbers(const ConfigNode& node, std::optional<std::size_t> exact, std::size_t max);
 /// The index of the node's string in `names`; the error lists the known names.
@@ -322,7 +320,7 @@ class FieldReader {
   template <class T, class... Cs>
   static void read(const ConfigNode& node, T& value, const Cs&... constraints) {
     if constexpr (detail::IsOptional<T>::value) {
-      if (detail::is_null(node)) {
+      if (node.is_null()) {
         value.reset();
         return;
       }
