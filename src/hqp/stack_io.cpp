@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <sstream>
 
@@ -77,7 +78,7 @@ StackFile parse_stack_json(const std::string& text) {
   json root;
   try {
     root = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // malformed text, or a number out of double's range (1e400)
     throw StackFormatError(std::string("(document): not JSON: ") + e.what());
   }
   if (!root.is_object()) fail("(document)", "expected an object", &root);
@@ -97,7 +98,9 @@ StackFile parse_stack_json(const std::string& text) {
     if (root.contains("n") && root["n"] != stack.n) fail("n", "expected the number of variables", &root["n"]);
   } else {
     const json& n = member(root, "(document)", "n");
-    if (!n.is_number_integer() || n.get<int>() < 0) fail("n", "expected a non-negative integer", &n);
+    if (!n.is_number_integer() || n.get<std::int64_t>() < 0 || n.get<std::int64_t>() > kMaxStackVariables) {
+      fail("n", "expected an integer in [0, " + std::to_string(kMaxStackVariables) + "]", &n);
+    }
     stack.n = n.get<int>();
     file.variable_names.assign(static_cast<std::size_t>(stack.n), "");
   }
@@ -121,17 +124,22 @@ StackFile parse_stack_json(const std::string& text) {
     if (level_json.contains("rows")) {
       const json& rows = level_json["rows"];
       if (!rows.is_array()) fail(level_path + ".rows", "expected an array", &rows);
+      // Every row's size checked before A is allocated: a wrong n or a short row is an error, not an allocation.
+      for (std::size_t i = 0; i < rows.size(); ++i) {
+        const std::string path = level_path + ".rows[" + std::to_string(i) + "]";
+        if (!rows[i].is_object()) fail(path, "expected an object", &rows[i]);
+        const json& a = member(rows[i], path, "a");
+        if (!a.is_array() || a.size() != static_cast<std::size_t>(stack.n)) {
+          fail(path + ".a", "expected an array of " + std::to_string(stack.n) + " numbers", &a);
+        }
+      }
       level.A.resize(static_cast<Eigen::Index>(rows.size()), stack.n);
       level.lb.resize(static_cast<Eigen::Index>(rows.size()));
       level.ub.resize(static_cast<Eigen::Index>(rows.size()));
       for (std::size_t i = 0; i < rows.size(); ++i) {
         const std::string path = level_path + ".rows[" + std::to_string(i) + "]";
         const json& row = rows[i];
-        if (!row.is_object()) fail(path, "expected an object", &row);
-        const json& a = member(row, path, "a");
-        if (!a.is_array() || a.size() != static_cast<std::size_t>(stack.n)) {
-          fail(path + ".a", "expected an array of " + std::to_string(stack.n) + " numbers", &a);
-        }
+        const json& a = row["a"];
         const auto r = static_cast<Eigen::Index>(i);
         for (int j = 0; j < stack.n; ++j) {
           level.A(r, j) = number(a[static_cast<std::size_t>(j)], path + ".a[" + std::to_string(j) + "]");

@@ -29,6 +29,9 @@ struct StackFile {
 
 /// A malformed stack file; what() starts with the JSON path of the offending value, e.g.
 /// "levels[2].rows[5].lb: expected a number, \"inf\" or \"-inf\", got true".
+/// Most variables a stack file may declare: larger is refused before anything is allocated.
+inline constexpr int kMaxStackVariables = 100000;
+
 class StackFormatError : public std::invalid_argument {
  public:
   using std::invalid_argument::invalid_argument;

@@ -74,6 +74,17 @@ TEST(StackIo, ErrorsNameTheJsonPath) {
   expect_error(R"({"levels": []})", "(document): missing \"n\"");
   expect_error(R"({"n": 1, "levels": [{"rows": [{"a": [1], "eq": 1, "lb": 0}]}]})", "levels[0].rows[0]: \"eq\" excludes");
   expect_error("{", "(document): not JSON");
+  // A number beyond double's range is malformed input, not a crash of the JSON library.
+  expect_error(R"({"n": 2, "levels": [{"rows": [{"a": [1e400, 1], "eq": 1}]}]})", "(document): not JSON");
+}
+
+TEST(StackIo, AbsurdSizesAreRefusedBeforeAllocating) {
+  // 10^12 variables would need terabytes for one row: refused from the number alone.
+  expect_error(R"({"n": 1000000000000, "levels": []})", "n: expected an integer in [0, 100000]");
+  expect_error(R"({"n": 1e8, "levels": []})", "n: expected an integer");
+  // A row shorter than n is found before the level's matrix is allocated.
+  expect_error(R"({"n": 100000, "levels": [{"rows": [{"a": [1, 1], "eq": 1}, {"a": [1], "eq": 1}]}]})",
+               "levels[0].rows[0].a: expected an array of 100000");
 }
 
 TEST(StackIo, ExampleFilesSolve) {
