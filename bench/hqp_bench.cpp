@@ -7,8 +7,11 @@
 // src/control/test/grasp_closed_loop_test.cpp (joint limits and 12 capsule distances on level 0,
 // the grasp interval on level 1, posture on level 2) at 10 ticks along the convergence from each
 // of 5 seeded starts. A grasp call solves the next recorded stack; warm solves them in tick order
-// with one workspace, as the controller does. grasp_synthetic is apple::testing::make_grasp_like_stack(): a cold
-// start with many distance rows violated at once (about 20 active-set steps), the worst case.
+// with one workspace, as the controller does. grasp_sequence is a real tick sequence: the first 500
+// consecutive ticks (1 s at 500 Hz) of one start, solved in order, so a warm solve starts from the
+// previous tick's active set exactly as in the controller (issue 11's figure). grasp_synthetic is
+// apple::testing::make_grasp_like_stack(): a cold start with many distance rows violated at once
+// (about 20 active-set steps), the worst case.
 
 #include <benchmark/benchmark.h>
 #include <fmt/core.h>
@@ -40,7 +43,10 @@ constexpr double kDt = 0.002;  // s
 constexpr int kRecordedTicks[] = {0, 1, 2, 3, 100, 101, 102, 1000, 1001, 1002};
 constexpr int kStarts = 5;
 
-Stacks record_grasp_stacks() {
+/// The closed-loop grasp of each seeded start, kDt per tick; `keep(start, tick)` says which ticks'
+/// stacks to record, up to `last_tick`.
+template <typename Keep>
+Stacks record_grasp(int starts, int last_tick, Keep keep) {
   const robot::Model model = robot::Model::from_urdf_file(kUrdfPath);
   const apple::testing::GraspScene scene =
       apple::testing::grasp_scene(model, catalog::load_catalog(std::string(APPLE_SOURCE_ROOT) + "/models/apple/catalog.yaml"));
@@ -51,17 +57,26 @@ Stacks record_grasp_stacks() {
 
   std::mt19937 rng(777);
   Stacks stacks;
-  for (int start = 0; start < kStarts; ++start) {
+  for (int start = 0; start < starts; ++start) {
     JointVector q = apple::testing::random_start(model, scene, rng);
-    for (int tick = 0; tick <= kRecordedTicks[std::size(kRecordedTicks) - 1]; ++tick) {
+    for (int tick = 0; tick <= last_tick; ++tick) {
       const control::ArmTickResult& result = controller.tick(q);
-      if (std::find(std::begin(kRecordedTicks), std::end(kRecordedTicks), tick) != std::end(kRecordedTicks)) {
-        stacks.push_back(controller.stack());
-      }
+      if (keep(start, tick)) stacks.push_back(controller.stack());
       q += result.qdot * kDt;
     }
   }
   return stacks;
+}
+
+Stacks record_grasp_stacks() {
+  return record_grasp(kStarts, kRecordedTicks[std::size(kRecordedTicks) - 1], [](int, int tick) {
+    return std::find(std::begin(kRecordedTicks), std::end(kRecordedTicks), tick) != std::end(kRecordedTicks);
+  });
+}
+
+Stacks record_grasp_sequence() {
+  constexpr int kTicks = 500;
+  return record_grasp(1, kTicks - 1, [](int, int) { return true; });
 }
 
 /// Registers `name`_cold and `name`_warm for every impl; each call solves the next stack of the
@@ -122,6 +137,7 @@ void add_hqp_cases() {
   add_stack_cases("stack_a", std::make_shared<const Stacks>(Stacks{apple::testing::make_stack_a()}));
   add_stack_cases("stack_b", std::make_shared<const Stacks>(Stacks{apple::testing::make_stack_b()}));
   add_stack_cases("grasp", std::make_shared<const Stacks>(record_grasp_stacks()));
+  add_stack_cases("grasp_sequence", std::make_shared<const Stacks>(record_grasp_sequence()));
   add_stack_cases("grasp_synthetic", std::make_shared<const Stacks>(Stacks{apple::testing::make_grasp_like_stack()}));
 }
 
