@@ -211,6 +211,38 @@ TEST(HqpSolve, WarmStartGivesTheColdAnswer) {
   }
 }
 
+TEST(HqpSolve, WarmStartFollowsAPerturbationSequence) {
+  // A controller's tick sequence: the same stack drifting a little every tick, solved warm from the
+  // last tick and cold; the two agree on every tick.
+  HqpWorkspace warm_workspace(8, 60, 6);
+  HqpWorkspace cold_workspace(8, 60, 6);
+  for (int i = 0; i < 50; ++i) {
+    const auto seed = static_cast<std::uint32_t>(12000 + i);
+    const Kind kind = static_cast<Kind>(i % 5);
+    SCOPED_TRACE("seed " + std::to_string(seed) + " kind " + kind_name(kind));
+    Stack stack = random_stack(seed, kind);
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> drift(0.0, 0.002);
+    warm_workspace.reset_warm_start();
+    for (int tick = 0; tick < 40; ++tick) {
+      for (Level& level : stack.levels) {
+        for (Eigen::Index r = 0; r < level.A.rows(); ++r) {
+          for (Eigen::Index c = 0; c < level.A.cols(); ++c) level.A(r, c) += drift(rng);
+          const double shift = drift(rng);
+          level.lb[r] += shift;
+          level.ub[r] += shift;
+        }
+      }
+      const HqpResult& warm = solve(stack, warm_workspace);
+      ASSERT_EQ(warm.status, HqpStatus::kSolved) << "tick " << tick;
+      const Eigen::VectorXd warm_x = warm.x_vector();
+      const HqpResult& cold = solve(stack, cold_workspace, {.warm_start = false});
+      ASSERT_EQ(cold.status, HqpStatus::kSolved) << "tick " << tick;
+      EXPECT_LT((warm_x - cold.x_vector()).lpNorm<Eigen::Infinity>(), 1e-5 * (1.0 + warm_x.norm())) << "tick " << tick;
+    }
+  }
+}
+
 TEST(HqpSolve, TwoConflictingLevelsByHand) {
   // Level 0: x0 + x1 = 2 and x0 - x1 <= 0 ... ; level 1: x0 = 3 (conflicts), x1 free.
   Stack stack;
