@@ -3,8 +3,12 @@
 #include <fmt/core.h>
 
 #include <chrono>
+#include <condition_variable>
+#include <deque>
 #include <limits>
+#include <mutex>
 #include <stdexcept>
+#include <thread>
 #include <utility>
 
 namespace apple::runtime {
@@ -34,15 +38,25 @@ std::uint32_t checked_capacity(int capacity) {
 }  // namespace
 
 // Transitions of `word`, each one atomic step, so an id never observes another generation's state:
-//   start    (g, kNone)    -> (g, kQueued)                     under mutex_, the only writer of a free slot
+//   start    (g, kNone)    -> (g, kQueued)                     under shared_->mutex, the only writer of a free slot
 //   cancel   (g, kQueued)  -> (g, kCancelled)
 //            (g, kRunning) -> (g, kRunning | cancel bit)
 //   run_job  (g, kQueued)  -> (g, kRunning) -> (g, kDone or kCancelled, by the cancel bit)   release order
 //   release  (g, kDone or kCancelled) -> (g + 1, kNone)                                     acq_rel
 // `name` and `work` are written by start() and read by run_job() after it pops the id, both under
-// mutex_. run_job() empties `work` before publishing the final state, and start() reuses a slot only
+// shared_->mutex. run_job() empties `work` before publishing the final state, and start() reuses a slot only
 // after observing kNone (acquire), so the two never touch `work` concurrently. A job cancelled while
 // queued keeps its function until start() reuses the slot or the runner is destroyed.
+struct JobRunner::Shared {
+  mutable std::mutex mutex;  // guards queue, timings and stopping; never held while a job runs
+  std::condition_variable queued;    // the worker waits for the queue or stopping
+  std::condition_variable finished;  // wait() waits for a job's final state
+  std::deque<JobId> queue;           // may hold ids of jobs cancelled while queued; run_job skips them
+  std::vector<JobTiming> timings;
+  bool stopping = false;
+  std::thread worker;
+};
+
 struct JobRunner::Slot {
   std::atomic<std::uint64_t> word{pack(1, JobState::kNone)};
   std::string_view name;
@@ -61,28 +75,31 @@ const char* to_string(JobState state) {
 }
 
 JobRunner::JobRunner(JobMode mode, int capacity)
-    : mode_(mode), capacity_(checked_capacity(capacity)), slots_(std::make_unique<Slot[]>(capacity_)) {
-  if (mode_ == JobMode::kThreaded) worker_ = std::thread([this] { worker_loop(); });
+    : mode_(mode),
+      capacity_(checked_capacity(capacity)),
+      slots_(std::make_unique<Slot[]>(capacity_)),
+      shared_(std::make_unique<Shared>()) {
+  if (mode_ == JobMode::kThreaded) shared_->worker = std::thread([this] { worker_loop(); });
 }
 
 JobRunner::~JobRunner() {
   for (std::uint32_t i = 0; i < capacity_; ++i) {
     cancel(JobId{i, generation_of(slots_[i].word.load(std::memory_order_relaxed))});
   }
-  if (worker_.joinable()) {
+  if (shared_->worker.joinable()) {
     {
-      std::lock_guard lock(mutex_);
-      stopping_ = true;
+      std::lock_guard lock(shared_->mutex);
+      shared_->stopping = true;
     }
-    queued_.notify_one();
-    worker_.join();
+    shared_->queued.notify_one();
+    shared_->worker.join();
   }
 }
 
 JobId JobRunner::start(std::string_view name, JobFunction work) {
   if (!work) throw std::invalid_argument(fmt::format("JobRunner::start(\"{}\"): empty job function", name));
   {
-    std::lock_guard lock(mutex_);
+    std::lock_guard lock(shared_->mutex);
     for (std::uint32_t i = 0; i < capacity_; ++i) {
       Slot& slot = slots_[i];
       const std::uint64_t word = slot.word.load(std::memory_order_acquire);
@@ -90,9 +107,9 @@ JobId JobRunner::start(std::string_view name, JobFunction work) {
       const JobId id{i, generation_of(word)};
       slot.name = name;
       slot.work = std::move(work);
-      queue_.push_back(id);
+      shared_->queue.push_back(id);
       slot.word.store(pack(id.generation, JobState::kQueued), std::memory_order_release);
-      queued_.notify_one();
+      shared_->queued.notify_one();
       return id;
     }
   }
@@ -143,10 +160,10 @@ int JobRunner::run_pending() {
   for (;;) {
     JobId id;
     {
-      std::lock_guard lock(mutex_);
-      if (queue_.empty()) return ran;
-      id = queue_.front();
-      queue_.pop_front();
+      std::lock_guard lock(shared_->mutex);
+      if (shared_->queue.empty()) return ran;
+      id = shared_->queue.front();
+      shared_->queue.pop_front();
     }
     if (run_job(id)) ++ran;
   }
@@ -158,8 +175,8 @@ JobState JobRunner::wait(JobId id) {
     return poll(id);
   }
   JobState state = JobState::kNone;
-  std::unique_lock lock(mutex_);
-  finished_.wait(lock, [&] {
+  std::unique_lock lock(shared_->mutex);
+  shared_->finished.wait(lock, [&] {
     state = poll(id);
     return state != JobState::kQueued && state != JobState::kRunning;
   });
@@ -167,23 +184,23 @@ JobState JobRunner::wait(JobId id) {
 }
 
 std::vector<JobTiming> JobRunner::timings() const {
-  std::lock_guard lock(mutex_);
-  return timings_;
+  std::lock_guard lock(shared_->mutex);
+  return shared_->timings;
 }
 
 void JobRunner::worker_loop() {
-  std::unique_lock lock(mutex_);
+  std::unique_lock lock(shared_->mutex);
   for (;;) {
-    queued_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
-    if (stopping_) return;
-    const JobId id = queue_.front();
-    queue_.pop_front();
+    shared_->queued.wait(lock, [this] { return shared_->stopping || !shared_->queue.empty(); });
+    if (shared_->stopping) return;
+    const JobId id = shared_->queue.front();
+    shared_->queue.pop_front();
     lock.unlock();
     const bool ran = run_job(id);
     lock.lock();
     // A job cancelled while queued reached its final state without run_job: wake its waiters, under the
     // lock so a waiter that has just seen kQueued is already asleep.
-    if (!ran) finished_.notify_all();
+    if (!ran) shared_->finished.notify_all();
   }
 }
 
@@ -200,17 +217,17 @@ bool JobRunner::run_job(JobId id) noexcept {
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   slot.work = nullptr;  // frees what the job captured now, not when the slot is reused
   {
-    // Under mutex_ so the timing is listed once the final state is visible, and wait() misses no wake-up.
-    std::lock_guard lock(mutex_);
+    // Under shared_->mutex so the timing is listed once the final state is visible, and wait() misses no wake-up.
+    std::lock_guard lock(shared_->mutex);
     std::uint64_t current = slot.word.load(std::memory_order_relaxed);
     JobState final_state = JobState::kDone;
     do {
       final_state = (current & kCancelRequestedBit) != 0 ? JobState::kCancelled : JobState::kDone;
     } while (!slot.word.compare_exchange_weak(current, pack(id.generation, final_state), std::memory_order_release,
                                               std::memory_order_relaxed));
-    timings_.push_back(JobTiming{.name = name, .wall_s = wall_s, .cancelled = final_state == JobState::kCancelled});
+    shared_->timings.push_back(JobTiming{.name = name, .wall_s = wall_s, .cancelled = final_state == JobState::kCancelled});
   }
-  finished_.notify_all();
+  shared_->finished.notify_all();
   return true;
 }
 

@@ -16,14 +16,10 @@
 
 #include <atomic>
 #include <compare>
-#include <condition_variable>
 #include <cstdint>
-#include <deque>
 #include <functional>
 #include <memory>
-#include <mutex>
 #include <string_view>
-#include <thread>
 #include <vector>
 
 namespace apple::runtime {
@@ -154,14 +150,10 @@ class JobRunner {
   const JobMode mode_;
   const std::uint32_t capacity_;
   std::unique_ptr<Slot[]> slots_;  // (capacity_)
-
-  mutable std::mutex mutex_;  // guards queue_, timings_ and stopping_; never held while a job runs
-  std::condition_variable queued_;    // the worker waits for queue_ or stopping_
-  std::condition_variable finished_;  // wait() waits for a job's final state
-  std::deque<JobId> queue_;           // may hold ids of jobs cancelled while queued; run_job skips them
-  std::vector<JobTiming> timings_;
-  bool stopping_ = false;
-  std::thread worker_;  // last: it starts after every other member exists
+  // The queue, its mutex and condition variables, the timings and the worker thread, in jobs.cpp so
+  // that the skills including this header do not include <thread> and <mutex>.
+  struct Shared;
+  std::unique_ptr<Shared> shared_;
 };
 
 }  // namespace apple::runtime
