@@ -85,9 +85,9 @@ class TrialRig {
   Move move_palm(const PhaseContext& context, const Eigen::Isometry3d& T_goal, control::TaskDynamics dynamics, double tolerance_m,
                  double timeout_s) {
     control::TaskStack stack = skills::safety_tasks(context, true, false);
-    const control::LinkPoint origin{geometry_.palm_link, Eigen::Vector3d::Zero()};
+    const control::LinkPoint origin{geometry_.palm.link, Eigen::Vector3d::Zero()};
     stack.add(std::make_unique<control::PointPosition>(origin, T_goal.translation()), 1, dynamics);
-    stack.add(std::make_unique<control::FrameOrientation>(geometry_.palm_link, T_goal.linear()), 1, dynamics);
+    stack.add(std::make_unique<control::FrameOrientation>(geometry_.palm.link, T_goal.linear()), 1, dynamics);
     stack.add(std::make_unique<control::Posture>(skill_.motion.q_work), 2, {.gain = skill_.motion.posture_gain});
     Eigen::Vector3d p_window = T_base_palm().translation();
     double window_s = world_.time_s();
@@ -121,7 +121,7 @@ class TrialRig {
 
   [[nodiscard]] const Eigen::Isometry3d& T_base_palm() {
     robot::forward_kinematics(model_, arm_.q, kinematics_);
-    return kinematics_.T_root_link[static_cast<std::size_t>(geometry_.palm_link)];
+    return kinematics_.T_root_link[static_cast<std::size_t>(geometry_.palm.link)];
   }
   [[nodiscard]] Eigen::Vector3d p_shoulder() {
     robot::forward_kinematics(model_, arm_.q, kinematics_);
@@ -146,8 +146,7 @@ class TrialRig {
     grasp_tick_ = executor_.tick(world_.time_s(), gripper_);
     interfaces::GripperCommand g = grasp_tick_.command;
     if (grasp_tick_.phase == gripper::GraspPhase::kIdle) {  // keep the fingers open, as the skill does
-      g = {.mode = interfaces::OpeningMode::kPosition, .opening_current_mA = executor_.config().opening_current_mA, .opening_rad = 0.0,
-           .belt_velocity_mm_s = {}};
+      g = gripper::open_command(executor_.config());
     }
     const interfaces::ArmCommand arm{.mode = interfaces::ArmCommandMode::kVelocity, .q = {}, .qd = qd.cwiseMax(-qd_max_).cwiseMin(qd_max_)};
     if (world_.arm().command(arm) != interfaces::ArmStatus::kOk || world_.gripper().command(g) != interfaces::GripperStatus::kOk) {
@@ -214,7 +213,7 @@ GraspTrialResult run_grasp_trial(const std::filesystem::path& root, std::uint64_
   }
 
   // The target as the skill makes it, approached from the shoulder's side, alone on the deck.
-  const Cylinder object{.base = seen->center - 0.5 * seen->height * seen->axis, .axis = seen->axis, .radius = seen->radius, .height = seen->height};
+  const Cylinder object = seen->cylinder();
   Eigen::Vector3d to_shoulder = rig.p_shoulder() - seen->center;
   to_shoulder.z() = 0.0;
   const Eigen::Vector3d a = to_shoulder.normalized();  // axis to palm

@@ -26,6 +26,11 @@ interfaces::GripperCommand relaxed() {
 
 }  // namespace
 
+interfaces::GripperCommand open_command(const GraspExecutorConfig& config) {
+  return {.mode = interfaces::OpeningMode::kPosition, .opening_current_mA = config.opening_current_mA, .opening_rad = 0.0,
+          .belt_velocity_mm_s = {}};
+}
+
 const char* to_string(GraspPhase phase) {
   switch (phase) {
     case GraspPhase::kIdle: return "idle";
@@ -144,8 +149,7 @@ const GraspTick& GraspExecutor::tick(double now_s, const interfaces::GripperStat
 
     case GraspPhase::kOpening:
     case GraspPhase::kReleasing:
-      command = {.mode = interfaces::OpeningMode::kPosition, .opening_current_mA = c.opening_current_mA, .opening_rad = 0.0,
-                 .belt_velocity_mm_s = {}};
+      command = open_command(c);
       if (state.opening_rad < c.open_rad) {
         enter(GraspPhase::kIdle, now_s, state);
       } else if (elapsed > c.opening_timeout_s) {

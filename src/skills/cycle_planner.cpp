@@ -10,10 +10,6 @@
 namespace apple::skills {
 namespace {
 
-Cylinder upright_object(const perception::DetectedCylinder& c) {
-  return {.base = c.center - 0.5 * c.height * c.axis, .axis = c.axis, .radius = c.radius, .height = c.height};
-}
-
 /// The detected neighbours of target `index`: storage goods near it guard the arm, the nearer ones
 /// its open fingers.
 PickScene scene_around(const std::vector<perception::DetectedCylinder>& cylinders, int index, const std::vector<Sphere>& lying,
@@ -24,10 +20,10 @@ PickScene scene_around(const std::vector<perception::DetectedCylinder>& cylinder
     const perception::DetectedCylinder& other = cylinders[i];
     const double distance = (other.center - center).head<2>().norm();
     if (static_cast<int>(i) == index || distance > 2.0 * config.target.neighbour_radius_m) continue;
-    const Eigen::Vector3d base = other.center - 0.5 * other.height * other.axis;
-    scene.storage_goods.push_back(upright_capsule(base, other.height, other.radius + config.safety.goods_inflation_m));
+    const Cylinder good = other.cylinder();
+    scene.storage_goods.push_back(upright_capsule(good.base, good.height, good.radius + config.safety.goods_inflation_m));
     if (distance < finger_reach_m) {
-      scene.neighbours.push_back(upright_capsule(base, other.height, other.radius + config.safety.neighbour_inflation_m));
+      scene.neighbours.push_back(upright_capsule(good.base, good.height, good.radius + config.safety.neighbour_inflation_m));
     }
   }
   return scene;
@@ -66,7 +62,7 @@ PickPhase CyclePlanner::rehearse(const PlanRequest& request, const PickTarget& t
   std::optional<MoveGoal> move;
   const auto palm_pose = [&] {
     robot::forward_kinematics(model_, q, kinematics_);
-    return kinematics_.T_root_link[static_cast<std::size_t>(geometry_.palm_link)];
+    return kinematics_.T_root_link[static_cast<std::size_t>(geometry_.palm.link)];
   };
   PhaseContext context{.geometry = geometry_, .config = config_, .scene = scene, .target = &target, .held = nullptr,
                        .slot = std::nullopt, .T_base_palm = palm_pose(), .after_failure = false};
@@ -77,7 +73,7 @@ PickPhase CyclePlanner::rehearse(const PlanRequest& request, const PickTarget& t
   }
   context.T_base_palm = palm_pose();
   const auto inside_interval = [&](const control::ArmTickResult&) {
-    return grasp::check(target.interval, geometry_.palm, kinematics_.T_root_link[static_cast<std::size_t>(geometry_.palm_link)]).inside;
+    return grasp::check(target.interval, geometry_.palm, kinematics_.T_root_link[static_cast<std::size_t>(geometry_.palm.link)]).inside;
   };
   if (!run(PickPhase::kApproach, context, m.approach_timeout_s, q, move, inside_interval)) return PickPhase::kApproach;
   // Held where it stands now relative to the palm (the pull-in draws it in by a centimetre or two).
@@ -97,7 +93,7 @@ PickPhase CyclePlanner::rehearse(const PlanRequest& request, const PickTarget& t
     context.slot = request.slots[s];
     const grasp::PlacementInterval placement = placement_interval(request.slots[s], held);
     const auto placed = [&](const control::ArmTickResult&) {
-      return grasp::check(placement, geometry_.palm, kinematics_.T_root_link[static_cast<std::size_t>(geometry_.palm_link)]).inside;
+      return grasp::check(placement, geometry_.palm, kinematics_.T_root_link[static_cast<std::size_t>(geometry_.palm.link)]).inside;
     };
     PickPhase failed = PickPhase::kDone;
     if (!run(PickPhase::kTransfer, context, m.move_timeout_s, q, move, at_move_target)) {
@@ -155,7 +151,6 @@ void CyclePlanner::plan(const PlanRequest& request, const runtime::CancelToken& 
     if (c.reason == Reason::kNone || c.reason == Reason::kBlocked || c.reason == Reason::kFacingAway) continue;
     skip(c.reason, c.text, detection.cylinders[static_cast<std::size_t>(c.index)].center);
   }
-  const std::vector<Capsule> placed = request.placed;
   int no_approach = 0;
   std::vector<std::string> rehearsal(candidates.size());  // per candidate, where its rehearsed cycle stopped
   for (std::size_t k = 0; k < candidates.size(); ++k) {
@@ -167,9 +162,9 @@ void CyclePlanner::plan(const PlanRequest& request, const runtime::CancelToken& 
     }
     const perception::DetectedCylinder& cylinder = detection.cylinders[static_cast<std::size_t>(c.index)];
     PickScene scene = scene_around(detection.cylinders, c.index, lying, config_, geometry_.finger_reach_m);
-    scene.placed = placed;
+    scene.placed = request.placed;
     for (const bool upside_down : {false, true}) {
-      const PickTarget target = make_pick_target(upright_object(cylinder), cylinder.center, c.approach, c.sector, upside_down, config_);
+      const PickTarget target = make_pick_target(cylinder.cylinder(), cylinder.center, c.approach, c.sector, upside_down, config_);
       std::size_t slot = 0;
       const PickPhase failed = rehearse(request, target, scene, slot);
       if (failed == PickPhase::kDone) {

@@ -103,7 +103,7 @@ PickPlaceSkill::~PickPlaceSkill() {
 
 const Eigen::Isometry3d& PickPlaceSkill::T_base_palm(const JointVector& q) {
   robot::forward_kinematics(model_, q, kinematics_);
-  return kinematics_.T_root_link[static_cast<std::size_t>(geometry_.palm_link)];
+  return kinematics_.T_root_link[static_cast<std::size_t>(geometry_.palm.link)];
 }
 
 double PickPlaceSkill::move_error_at(const JointVector& q) {
@@ -236,8 +236,7 @@ const SkillOutput& PickPlaceSkill::tick(const SkillInput& input) {
   if (grasp_tick_.phase == gripper::GraspPhase::kIdle) {
     // The executor relaxes the motor when idle; the skill holds the fingers open instead, so they
     // do not swing closed while the arm moves.
-    out_.gripper = {.mode = interfaces::OpeningMode::kPosition, .opening_current_mA = config_.gripper.opening_current_mA,
-                    .opening_rad = 0.0, .belt_velocity_mm_s = {}};
+    out_.gripper = gripper::open_command(config_.gripper);
   }
   const JointVector& q = input.arm.q;
   const double elapsed = input.now_s - phase_start_s_;

@@ -81,7 +81,7 @@ const char* to_string(PickPhase phase) {
 PickGeometry resolve_pick_geometry(const robot::Model& model, const catalog::Catalog& catalog, const PickPlaceConfig& config) {
   const catalog::GripperGeometry& gripper = catalog.gripper;
   PickGeometry g;
-  g.palm_link = model.link_index(gripper.palm_link);
+  g.palm = {.link = model.link_index(gripper.palm_link)};
   g.shoulder_link = model.link_index(catalog.arm.shoulder_link);
   g.arm_base_link = model.link_index(catalog.arm.base_link);
   g.guarded_capsules = robot::capsules_on_links(model, catalog.capsule_group("guarded").links);
@@ -91,14 +91,13 @@ PickGeometry resolve_pick_geometry(const robot::Model& model, const catalog::Cat
     throw robot::ModelError(fmt::format("{}: capsule group 'gripper_body' has {} capsules, expected 1", model.name(), body.size()));
   }
   g.gripper_capsule = body.front();
-  g.palm = {.link = g.palm_link};
   g.fingers = gripper.fingers;
   const catalog::OpenFingerSpheres& spheres = gripper.open_finger_spheres;
   g.finger_reach_m = 2.0 * gripper.fingers.finger_length_m;
   for (int i = 0; i < spheres.per_finger; ++i) {
     const double along = gripper.fingers.finger_length_m - spheres.tip_inset_m - spheres.step_m * (spheres.per_finger - 1 - i);
     for (const double sign : {1.0, -1.0}) {
-      g.open_fingers.push_back({.link = g.palm_link,
+      g.open_fingers.push_back({.link = g.palm.link,
                                 .center_link = Eigen::Vector3d(gripper.fingers.pivot_x_m + spheres.forward_m,
                                                                sign * (gripper.fingers.pivot_y_m + along), 0.0),
                                 .radius = spheres.radius_m});
@@ -160,7 +159,7 @@ control::TaskStack held_object_tasks(const PhaseContext& c) {
   // truck palm down), the placed goods and the mast.
   const SafetyConfig& s = c.config.safety;
   const HeldObject& held = held_of(c, PickPhase::kLift);
-  const robot::LinkCapsule capsule{.link = c.geometry.palm_link,
+  const robot::LinkCapsule capsule{.link = c.geometry.palm.link,
                                    .a_link = held.base_in_palm,
                                    .b_link = held.base_in_palm + held.height_m * held.axis_in_palm,
                                    .radius = held.radius_m + s.goods_inflation_m};
@@ -188,7 +187,7 @@ PhaseStack pre_grasp_stack(const PhaseContext& c) {
   const PickTarget& t = target_of(c, PickPhase::kPreGrasp);
   const MotionConfig& m = c.config.motion;
   const grasp::CylinderInterval& interval = t.interval;
-  const int palm = c.geometry.palm_link;
+  const int palm = c.geometry.palm.link;
   const LinkPoint origin{palm, Eigen::Vector3d::Zero()};
   PhaseStack p{.tasks = safety_tasks(c, true, true), .move = MoveGoal{.point = origin, .target = t.pre_grasp}};
   p.tasks.add(std::make_unique<control::PointPosition>(origin, t.pre_grasp), 2, near_goods_dynamics(m));
@@ -229,7 +228,7 @@ PhaseStack grasp_stack(const PhaseContext& c) { return interval_stack(c, PickPha
 PhaseStack lift_stack(const PhaseContext& c) {
   const HeldObject& held = held_of(c, PickPhase::kLift);
   const MotionConfig& m = c.config.motion;
-  const int palm = c.geometry.palm_link;
+  const int palm = c.geometry.palm.link;
   const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   const LinkPoint origin{palm, Eigen::Vector3d::Zero()};
   const Eigen::Vector3d target = c.T_base_palm.translation() + m.lift_height_m * up;
@@ -244,7 +243,7 @@ PhaseStack lift_stack(const PhaseContext& c) {
 PhaseStack transfer_stack(const PhaseContext& c) {
   const HeldObject& held = held_of(c, PickPhase::kTransfer);
   const MotionConfig& m = c.config.motion;
-  const int palm = c.geometry.palm_link;
+  const int palm = c.geometry.palm.link;
   const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   const LinkPoint base{palm, held.base_in_palm};
   const Eigen::Vector3d target = slot_of(c, PickPhase::kTransfer) + m.transfer_clearance_m * up;
@@ -268,7 +267,7 @@ PhaseStack place_stack(const PhaseContext& c) {
 
 PhaseStack retreat_stack(const PhaseContext& c) {
   const MotionConfig& m = c.config.motion;
-  const int palm = c.geometry.palm_link;
+  const int palm = c.geometry.palm.link;
   const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   const LinkPoint origin{palm, Eigen::Vector3d::Zero()};
   const Eigen::Isometry3d& T = c.T_base_palm;

@@ -109,6 +109,11 @@ struct GraspTick {
   double belt_travel_mm = 0.0;
 };
 
+/// The fingers driven fully open by the firmware's position loop, its current capped at
+/// `config.opening_current_mA`: the executor's opening and releasing command, and what a caller holds
+/// while the executor is idle (it relaxes the motor there), so the fingers do not swing closed.
+[[nodiscard]] interfaces::GripperCommand open_command(const GraspExecutorConfig& config);
+
 class GraspExecutor {
  public:
   /// Throws std::invalid_argument naming the first threshold out of order (LT < MT < UT, ...).

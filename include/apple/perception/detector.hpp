@@ -176,6 +176,9 @@ struct DetectedCylinder {
                                                          // nearest the normal; pointing up
   double circle_rms = 0.0;  // m
   bool touches_border = false;  // a pixel on the image border: the object may be cut off
+
+  /// The detected object as a cylinder standing on its base (base at the bottom, axis up).
+  [[nodiscard]] Cylinder cylinder() const { return {.base = center - 0.5 * height * axis, .axis = axis, .radius = radius, .height = height}; }
 };
 
 struct RejectedCluster {

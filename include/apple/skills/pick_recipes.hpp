@@ -46,7 +46,6 @@ enum class PickPhase : std::uint8_t {
 /// What the arm and gripper are, resolved once on the robot::Model from the catalogue's names:
 /// which link capsules guard against what, where the open fingers are.
 struct PickGeometry {
-  int palm_link = -1;
   int shoulder_link = -1;                  // the arm's reach is measured from here
   int arm_base_link = -1;                  // the layer pattern is laid out from here
   std::vector<int> guarded_capsules;       // link capsules that can reach goods and the truck
@@ -54,7 +53,7 @@ struct PickGeometry {
   int gripper_capsule = -1;                // the gripper body
   std::vector<control::LinkSphere> open_fingers;  // spheres along the fully open fingers, on the palm link
   double finger_reach_m = 0.3;             // goods farther than this from the target stay clear of the open fingers
-  grasp::Palm palm;
+  grasp::Palm palm;                        // the palm's link and axes
   Plane deck;                              // the arm's capsules stay above this plane
   Plane mast;                              // and on this side of the mast's load backrest
   catalog::FingerGeometry fingers;
