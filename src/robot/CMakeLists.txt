@@ -11,5 +11,5 @@ apple_add_library(robot_kdl
   PRIVATE_DEPS urdfdom::urdfdom_model)
 
 apple_add_test(robot_model_test SOURCES test/model_test.cpp DEPS apple::robot)
-apple_add_test(robot_kinematics_test SOURCES test/kinematics_test.cpp DEPS apple::robot apple::robot_kdl apple_allocation_counter)
-apple_add_test(robot_other_arms_test SOURCES test/other_arms_test.cpp DEPS apple::robot apple::robot_kdl)
+apple_add_test(robot_kinematics_test SOURCES test/kinematics_test.cpp DEPS apple::robot apple::robot_kdl apple::testing apple_allocation_counter)
+apple_add_test(robot_other_arms_test SOURCES test/other_arms_test.cpp DEPS apple::robot apple::robot_kdl apple::testing)

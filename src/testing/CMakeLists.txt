@@ -2,7 +2,7 @@
 # hardware adapters' own tests, never linked into a capability library. The contract headers are
 # header-only and need GTest from whoever includes them.
 apple_add_library(testing
-  SOURCES example_stacks.cpp grasp_scene.cpp
+  SOURCES example_stacks.cpp grasp_scene.cpp kinematics_fixtures.cpp
   DEPS apple::core apple::catalog apple::robot apple::hqp apple::control apple::interfaces)
 apple_add_test(testing_example_stacks_test SOURCES test/example_stacks_test.cpp DEPS apple::testing)
 

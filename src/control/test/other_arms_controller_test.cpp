@@ -29,6 +29,7 @@
 #include "apple/control/task_library.hpp"
 #include "apple/control/task_stack.hpp"
 #include "apple/core/se3.hpp"
+#include "apple/testing/kinematics_fixtures.hpp"
 
 namespace apple::control {
 namespace {
@@ -49,15 +50,6 @@ constexpr double kSpeedTolerance = 1e-8;
 std::string model_path(const std::string& file) { return std::string(APPLE_SOURCE_ROOT) + "/models/" + file; }
 
 /// Uniform in [lower + inset, upper - inset] per joint.
-JointVector random_configuration(const robot::Model& model, std::mt19937& rng, double inset = 0.0) {
-  JointVector q(model.dof());
-  for (int j = 0; j < model.dof(); ++j) {
-    std::uniform_real_distribution<double> within(model.limits(j).lower + inset, model.limits(j).upper - inset);
-    q[j] = within(rng);
-  }
-  return q;
-}
-
 /// q plus a uniform perturbation of up to `spread` per joint, kept kInset inside the limits.
 JointVector perturbed(const robot::Model& model, const JointVector& q, double spread, std::mt19937& rng) {
   std::uniform_real_distribution<double> delta(-spread, spread);
@@ -195,8 +187,8 @@ void expect_limits_hold_for_unrelated_targets(const robot::Model& model, int too
   SCOPED_TRACE("seed " + std::to_string(seed));
   Summary summary;
   for (int start = 0; start < kStarts; ++start) {
-    const JointVector q0 = random_configuration(model, rng);
-    const ToolPose target = tool_pose(model, tool, random_configuration(model, rng, kInset));
+    const JointVector q0 = apple::testing::random_configuration(model, rng);
+    const ToolPose target = tool_pose(model, tool, apple::testing::random_configuration(model, rng, kInset));
     ArmController controller(model, {.period = kDt});
     controller.load(reach_stack(tool, target, q0));
     const ReachRun run = run_to(controller, model, tool, q0, target, [](const JointVector&) {}, false);
@@ -222,7 +214,7 @@ TEST_F(Arm6Controller, ReachesToolPosesFromRandomStartsWithinTheLimits) {
   for (int start = 0; start < kStarts; ++start) {
     JointVector q0, q_target;
     do {
-      q0 = random_configuration(model, rng, kInset);
+      q0 = apple::testing::random_configuration(model, rng, kInset);
       q_target = perturbed(model, q0, kSpread, rng);
     } while (tool_conditioning(model, tool, q0) < kMinConditioning ||
              tool_conditioning(model, tool, q_target) < kMinConditioning);
@@ -262,7 +254,7 @@ TEST_F(Arm6Controller, KeepsTheToolCapsuleOffAWall) {
   for (int start = 0; start < kStarts; ++start) {
     JointVector q0;
     do {
-      q0 = random_configuration(model, rng, kInset);
+      q0 = apple::testing::random_configuration(model, rng, kInset);
     } while (tool_conditioning(model, tool, q0) < kMinConditioning || wall_distance(q0) < kMargin + 0.02 ||
              wall_distance(q0) > 0.3);
     const ToolPose start_pose = tool_pose(model, tool, q0);
@@ -330,7 +322,7 @@ TEST_F(BaseArmController, ReachesToolPosesFromRandomStartsWithinTheLimits) {
   Summary summary;
   double largest_base_motion = 0.0;
   for (int start = 0; start < kStarts; ++start) {
-    const JointVector q0 = random_configuration(model, rng, kInset);
+    const JointVector q0 = apple::testing::random_configuration(model, rng, kInset);
     const ToolPose target = tool_pose(model, tool, perturbed(model, q0, 1.0, rng));
     ArmController controller(model, {.period = kDt});
     controller.load(reach_stack(tool, target, q0));

@@ -9,8 +9,8 @@
 #include <sstream>
 
 #include "apple/testing/allocation_counter.hpp"
-#include "apple/core/se3.hpp"
 #include "apple/robot/kdl_chain.hpp"
+#include "apple/testing/kinematics_fixtures.hpp"
 
 namespace apple::robot {
 namespace {
@@ -23,15 +23,6 @@ std::string read_file(const std::string& path) {
   std::stringstream text;
   text << in.rdbuf();
   return text.str();
-}
-
-JointVector random_configuration(const Model& model, std::mt19937& rng) {
-  JointVector q(model.dof());
-  for (int j = 0; j < model.dof(); ++j) {
-    std::uniform_real_distribution<double> within(model.limits(j).lower, model.limits(j).upper);
-    q[j] = within(rng);
-  }
-  return q;
 }
 
 class Kinematics : public ::testing::Test {
@@ -65,31 +56,16 @@ TEST_F(Kinematics, JacobiansMatchFiniteDifferences) {
   const int link4 = model.link_index("iiwa_link_4");
   const Eigen::Vector3d p_link4(0.03, -0.02, 0.1);
   constexpr double h = 1e-6;
-  KinematicsData plus(model), minus(model);
   Jacobian J, J_point;
   double worst = 0.0;
   for (int trial = 0; trial < 1000; ++trial) {
-    const JointVector q = random_configuration(model, rng);
+    const JointVector q = apple::testing::random_configuration(model, rng);
     forward_kinematics(model, q, data);
     frame_jacobian(model, data, palm, J);
     point_jacobian(model, data, link4, p_link4, J_point);
-    for (int j = 0; j < 7; ++j) {
-      JointVector qp = q, qm = q;
-      qp[j] += h;
-      qm[j] -= h;
-      forward_kinematics(model, qp, plus);
-      forward_kinematics(model, qm, minus);
-      const auto& Tp = plus.T_root_link[static_cast<std::size_t>(palm)];
-      const auto& Tm = minus.T_root_link[static_cast<std::size_t>(palm)];
-      Vector6 fd;
-      fd.head<3>() = (Tp.translation() - Tm.translation()) / (2 * h);
-      fd.tail<3>() = rotation_log(Tp.linear() * Tm.linear().transpose()) / (2 * h);
-      worst = std::max(worst, (fd - J.col(j)).cwiseAbs().maxCoeff());
-      const Eigen::Vector3d fd_point =
-          (plus.T_root_link[static_cast<std::size_t>(link4)] * p_link4 -
-           minus.T_root_link[static_cast<std::size_t>(link4)] * p_link4) / (2 * h);
-      worst = std::max(worst, (fd_point - J_point.col(j).head<3>()).cwiseAbs().maxCoeff());
-    }
+    worst = std::max(worst, (apple::testing::finite_difference_frame_jacobian(model, q, palm, h) - J).cwiseAbs().maxCoeff());
+    const Jacobian fd_point = apple::testing::finite_difference_point_jacobian(model, q, link4, p_link4, h);
+    worst = std::max(worst, (fd_point.topRows<3>() - J_point.topRows<3>()).cwiseAbs().maxCoeff());
   }
   EXPECT_LE(worst, 1e-6);
 }
@@ -107,7 +83,7 @@ TEST_F(Kinematics, AgreesWithKdl) {
   double worst_pose = 0.0;
   double worst_jacobian = 0.0;
   for (int trial = 0; trial < 1000; ++trial) {
-    const JointVector q = random_configuration(model, rng);
+    const JointVector q = apple::testing::random_configuration(model, rng);
     forward_kinematics(model, q, data);
     frame_jacobian(model, data, palm, J);
     KDL::JntArray q_kdl(7);
@@ -135,7 +111,7 @@ TEST_F(Kinematics, AgreesWithKdl) {
 
 TEST_F(Kinematics, CapsulesMoveWithTheirLinks) {
   std::mt19937 rng(kSeed + 2);
-  const JointVector q = random_configuration(model, rng);
+  const JointVector q = apple::testing::random_configuration(model, rng);
   forward_kinematics(model, q, data);
   for (int i = 0; i < static_cast<int>(model.capsules().size()); ++i) {
     const auto& capsule = model.capsules()[static_cast<std::size_t>(i)];

@@ -21,6 +21,7 @@
 #include "apple/core/se3.hpp"
 #include "apple/robot/kdl_chain.hpp"
 #include "apple/robot/kinematics.hpp"
+#include "apple/testing/kinematics_fixtures.hpp"
 
 namespace apple::robot {
 namespace {
@@ -38,15 +39,6 @@ std::string read_file(const std::string& path) {
 }
 
 double deg(double degrees) { return degrees * std::numbers::pi / 180.0; }
-
-JointVector random_configuration(const Model& model, std::mt19937& rng) {
-  JointVector q(model.dof());
-  for (int j = 0; j < model.dof(); ++j) {
-    std::uniform_real_distribution<double> within(model.limits(j).lower, model.limits(j).upper);
-    q[j] = within(rng);
-  }
-  return q;
-}
 
 const Eigen::Isometry3d& pose(const Model& model, const KinematicsData& data, const std::string& link) {
   return data.T_root_link[static_cast<std::size_t>(model.link_index(link))];
@@ -153,7 +145,7 @@ TEST_P(OtherRobot, ForwardKinematicsAndJacobianAgreeWithKdl) {
   double worst_pose = 0.0;
   double worst_jacobian = 0.0;
   for (int trial = 0; trial < kConfigurations; ++trial) {
-    const JointVector q = random_configuration(model, rng);
+    const JointVector q = apple::testing::random_configuration(model, rng);
     forward_kinematics(model, q, data);
     frame_jacobian(model, data, tool, J);
     KDL::JntArray q_kdl(dof);
@@ -188,32 +180,19 @@ TEST_P(OtherRobot, JacobiansMatchFiniteDifferences) {
   const int tool = model.link_index(robot.tool);
   const int inner = model.link_index(robot.point_link);
   constexpr double h = 1e-6;
-  KinematicsData plus(model), minus(model);
   Jacobian J_frame, J_point;
   double worst_frame = 0.0;
   double worst_point = 0.0;
   for (int trial = 0; trial < kConfigurations; ++trial) {
-    const JointVector q = random_configuration(model, rng);
+    const JointVector q = apple::testing::random_configuration(model, rng);
     forward_kinematics(model, q, data);
     frame_jacobian(model, data, tool, J_frame);
     point_jacobian(model, data, inner, robot.p_link, J_point);
     ASSERT_EQ(J_frame.cols(), model.dof());
-    for (int j = 0; j < model.dof(); ++j) {
-      JointVector qp = q, qm = q;
-      qp[j] += h;
-      qm[j] -= h;
-      forward_kinematics(model, qp, plus);
-      forward_kinematics(model, qm, minus);
-      const auto& Tp = plus.T_root_link[static_cast<std::size_t>(tool)];
-      const auto& Tm = minus.T_root_link[static_cast<std::size_t>(tool)];
-      Vector6 fd;
-      fd.head<3>() = (Tp.translation() - Tm.translation()) / (2 * h);
-      fd.tail<3>() = rotation_log(Tp.linear() * Tm.linear().transpose()) / (2 * h);
-      worst_frame = std::max(worst_frame, (fd - J_frame.col(j)).cwiseAbs().maxCoeff());
-      const Eigen::Vector3d fd_point = (plus.T_root_link[static_cast<std::size_t>(inner)] * robot.p_link -
-                                        minus.T_root_link[static_cast<std::size_t>(inner)] * robot.p_link) / (2 * h);
-      worst_point = std::max(worst_point, (fd_point - J_point.col(j).head<3>()).cwiseAbs().maxCoeff());
-    }
+    const Jacobian fd_frame = apple::testing::finite_difference_frame_jacobian(model, q, tool, h);
+    const Jacobian fd_point = apple::testing::finite_difference_point_jacobian(model, q, inner, robot.p_link, h);
+    worst_frame = std::max(worst_frame, (fd_frame - J_frame).cwiseAbs().maxCoeff());
+    worst_point = std::max(worst_point, (fd_point.topRows<3>() - J_point.topRows<3>()).cwiseAbs().maxCoeff());
   }
   std::cout << robot.label << ": worst Jacobian error vs finite differences: frame " << worst_frame << ", point "
             << worst_point << "\n";
@@ -242,7 +221,7 @@ TEST(Arm6, WristIsSpherical) {
   SCOPED_TRACE("seed " + std::to_string(kSeed + 2));
   double worst = 0.0;
   for (int trial = 0; trial < 100; ++trial) {
-    forward_kinematics(model, random_configuration(model, rng), data);
+    forward_kinematics(model, apple::testing::random_configuration(model, rng), data);
     const Eigen::Isometry3d& T_tool = pose(model, data, "tool0");
     const Eigen::Vector3d centre = T_tool * Eigen::Vector3d(0, 0, -0.08);
     for (int j = 3; j < 6; ++j) {
@@ -266,7 +245,7 @@ TEST(Iiwa14OnBase, BaseIsPlanarAndTheArmIsTheAppleArm) {
   double worst_base = 0.0;
   double worst_arm = 0.0;
   for (int trial = 0; trial < 100; ++trial) {
-    const JointVector q = random_configuration(model, rng);
+    const JointVector q = apple::testing::random_configuration(model, rng);
     forward_kinematics(model, q, data);
     const JointVector q_arm = q.tail(7);
     forward_kinematics(apple, q_arm, apple_data);
