@@ -26,7 +26,7 @@ pallets:
     type: eur
     pose: [0.65, -1.25, 0.0]
     # 0.24 m between the bottles of a row: the fully open fingers, closing on a bottle, sweep up to
-    # 0.2 m to either side of it (docs/mission.md, "Closing sweep"); a denser grid is refused.
+    # 0.2 m to either side of it (docs/pick_place.md, "Closing sweep"); a denser grid is refused.
     goods: {type: bottle, rows: 2, columns: 4, pitch: [0.24, 0.15]}
 palm_camera:
   noise: true

@@ -1,6 +1,6 @@
 # The truck beside a densely packed storage pallet of 24 bottles (0.1 m pitch), its EUR half-pallet
 # empty: the simulator's tests and benchmark (contacts, sleeping, detection of many goods). The
-# mission refuses this grid (the closing fingers would sweep the neighbours; docs/mission.md). Schema: docs/simulation.md. Paths are relative to the
+# mission refuses this grid (the closing fingers would sweep the neighbours; docs/pick_place.md). Schema: docs/simulation.md. Paths are relative to the
 # repository root (or to --root). Poses [x, y, yaw] in m and rad in the hall frame.
 name: dense_storage
 seed: 1

@@ -33,7 +33,7 @@ void add_eval_grasp_command(CLI::App& eval, int& exit_code) {
   auto* seed = cmd->add_option("--seed", "Seed of the first trial (trial i uses seed + i)")->default_val(1);
   auto* no_pull_in = cmd->add_flag("--no-pull-in")->description("Ablation: the belts stay still during the grasp");
   auto* root = cmd->add_option("--root", "Folder that holds models/ (default: found, see data_root)")->check(CLI::ExistingDirectory);
-  auto* config_path = cmd->add_option("--config", "PickPlaceConfig YAML (docs/mission.md)")->check(CLI::ExistingFile);
+  auto* config_path = cmd->add_option("--config", "PickPlaceConfig YAML (docs/pick_place.md)")->check(CLI::ExistingFile);
   auto* json = cmd->add_flag("--json")->description("Print one JSON object instead of text");
   cmd->callback([&exit_code, trials, seed, no_pull_in, root, config_path, json] {
     skills::PickPlaceConfig skill;

@@ -1,4 +1,4 @@
-// apple run [SCENARIO]: the pick-and-place skill (docs/mission.md) on a scenario, the embedded default
+// apple run [SCENARIO]: the pick-and-place skill (docs/pick_place.md) on a scenario, the embedded default
 // when none is given. Progress is one log line per phase change. The output folder gets
 // summary.json, the scenario and the effective skill configuration as run (`apple run
 // OUT/scenario.yaml --config OUT/config.yaml` repeats the run), scene.png, detection_<n>_depth.png,
@@ -110,7 +110,7 @@ int run(const RunOptions& options) {
   const std::filesystem::path out = options.out;
   std::filesystem::create_directories(out);
   write_text(out / "scenario.yaml", scenario_text);
-  write_text(out / "config.yaml", write_config(config, "apple run: the effective PickPlaceConfig (docs/mission.md)"));
+  write_text(out / "config.yaml", write_config(config, "apple run: the effective PickPlaceConfig (docs/pick_place.md)"));
   log->info("scenario '{}': {} goods; {} skill, {} picks at {:.0f} Hz, planning jobs {}; output in {}", scenario.name,
             scenario.goods.size(), skill.name(), config.picks, 1.0 / config.motion.control_period_s,
             options.threaded_jobs ? "on a worker thread" : "deterministic", out.string());
@@ -217,7 +217,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
   run_command->add_option("scenario", options->scenario, "Scenario YAML file")->check(CLI::ExistingFile);
   run_command->add_option("--root", options->root, "Folder that holds models/ and scenarios/ (default: found, see data_root)")
       ->check(CLI::ExistingDirectory);
-  run_command->add_option("--config", options->skill_config, "PickPlaceConfig YAML (docs/mission.md; apple_run_out/config.yaml is one)")
+  run_command->add_option("--config", options->skill_config, "PickPlaceConfig YAML (docs/pick_place.md; apple_run_out/config.yaml is one)")
       ->check(CLI::ExistingFile);
   run_command->add_option("--out", options->out, "Output folder (created)");
   run_command->add_option("--max-sim-seconds", options->max_sim_s, "Simulated time limit, s");

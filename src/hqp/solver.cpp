@@ -24,6 +24,11 @@ double bound_of(const Impl& w, int r) { return w.side[r] == kUpper ? w.hi[r] : w
 /// The value an objective row is pulled to.
 double target_of(const Impl& w, int r) { return is_equality(w, r) ? w.lo[r] : bound_of(w, r); }
 
+/// dist(v, [lo_r, hi_r]): the violation of row r at the value v, in its scaled units.
+double distance_to_bounds(const Impl& w, int r, double v) {
+  return v > w.hi[r] ? v - w.hi[r] : (v < w.lo[r] ? w.lo[r] - v : 0.0);
+}
+
 /// Rows a step moves: those neither held in W nor implied by it (a_r d is zero for those).
 bool moves_with_step(Role role) { return role == Role::kInactive || role == Role::kObjective; }
 
@@ -109,6 +114,7 @@ class Cascade {
   int start_level(int p, bool warm, double tolerance);
   void seed_working_set(int p, double tolerance);
   void write_result(double tolerance);
+  double stable_violation_norm(int p);
 
   Impl& w;
 };
@@ -293,11 +299,13 @@ void Cascade<kStride>::compute_step(int p, bool regularisation) {
     double scale = 0.0;
     for (int s = 0; s < ns; ++s) {
       const int r = w.s_row[static_cast<std::size_t>(s)];
-      scale = std::max(scale, w.row_norm[r]);
+      const double weight = w.weight[r];
+      scale = std::max(scale, weight * w.row_norm[r]);
       double* m = w.M.data() + static_cast<Eigen::Index>(s) * len();
       project(r, m);
       std::fill(m, m + w.k, 0.0);
-      w.rho[s] = target_of(w, r) - w.value[r];
+      VectorMap(m, len()) *= weight;
+      w.rho[s] = weight * (target_of(w, r) - w.value[r]);
     }
     // A column of M below kDependentFraction of the rows' size is the nullspace of rows that
     // depend on W: numerically zero.
@@ -394,7 +402,8 @@ bool Cascade<kStride>::release_constraint(int p, bool regularisation, double tol
     const int ns = collect_objective(p);
     for (int s = 0; s < ns; ++s) {
       const int r = w.s_row[static_cast<std::size_t>(s)];
-      const double residual = w.value[r] - target_of(w, r);
+      // The gradient of (1/2) sum (weight (a x - target))^2.
+      const double residual = w.weight[r] * w.weight[r] * (w.value[r] - target_of(w, r));
       const int j = w.variable[static_cast<std::size_t>(r)];
       if (j >= 0) {
         g[j] += residual;
@@ -531,23 +540,34 @@ void Cascade<kStride>::seed_working_set(int p, double tolerance) {
   }
 }
 
-/// x, each level's violation and each row's state at x into the workspace's HqpResult.
+/// The 2-norm of solver level p's weighted violations at x, for when the plain sum of squares
+/// overflows.
+template <int kStride>
+double Cascade<kStride>::stable_violation_norm(int p) {
+  ScaledNorm norm;
+  for (int r = w.row_offset[p]; r < w.row_offset[p + 1]; ++r) {
+    norm.add(w.weight[r] * distance_to_bounds(w, r, row_dot(r, w.x)));
+  }
+  return norm.value();
+}
+
+/// x, each level's violation and each row's state at x into the workspace's HqpResult, in the
+/// stack's numbering and units.
 template <int kStride>
 void Cascade<kStride>::write_result(double tolerance) {
   HqpResult& result = w.result;
   result.x.resize(static_cast<std::size_t>(w.n));
   for (int i = 0; i < w.n; ++i) result.x[static_cast<std::size_t>(i)] = w.x[i];
-  result.violation.resize(static_cast<std::size_t>(w.levels));
   result.row_state.resize(static_cast<std::size_t>(w.total_rows));
-  result.row_offset.resize(static_cast<std::size_t>(w.levels) + 1);
-  for (int p = 0; p <= w.levels; ++p) result.row_offset[static_cast<std::size_t>(p)] = w.row_offset[static_cast<std::size_t>(p)];
+  std::fill_n(w.level_norm.begin(), w.stack_levels, ScaledNorm{});
   for (int p = 0; p < w.levels; ++p) {
+    // In the tier's units (rows times their weight) the sum of squares is of ordinary size.
     double sum = 0.0;
     for (int r = w.row_offset[p]; r < w.row_offset[p + 1]; ++r) {
       // Recomputed rather than cached: rows held in W or implied are not tracked by the steps,
       // and the report should be exactly that of x.
       const double v = row_dot(r, w.x);
-      const double violation = v > w.hi[r] ? v - w.hi[r] : (v < w.lo[r] ? w.lo[r] - v : 0.0);
+      const double violation = w.weight[r] * distance_to_bounds(w, r, v);
       sum += violation * violation;
       // Active means "holds with equality": frozen rows, and rows at a bound within tolerance.
       RowState state = RowState::kInactive;
@@ -558,9 +578,18 @@ void Cascade<kStride>::write_result(double tolerance) {
       } else if (std::abs(v - w.lo[r]) <= tolerance) {
         state = RowState::kAtLower;
       }
-      result.row_state[static_cast<std::size_t>(r)] = state;
+      result.row_state[static_cast<std::size_t>(w.source_row[static_cast<std::size_t>(r)])] = state;
     }
-    result.violation[static_cast<std::size_t>(p)] = std::sqrt(sum);
+    // The tier's norm in the stack's units, added to its stack level's (a row of scale 1e300 may
+    // violate by more than the square root of double's range).
+    const double tier_norm = std::isfinite(sum) ? std::sqrt(sum) : stable_violation_norm(p);
+    const double norm = times_power_of_two(tier_norm, w.tier_scale[static_cast<std::size_t>(p)]);
+    w.level_norm[static_cast<std::size_t>(w.level_of[static_cast<std::size_t>(p)])].add(norm);
+  }
+  result.violation.resize(static_cast<std::size_t>(w.stack_levels));
+  for (int level = 0; level < w.stack_levels; ++level) {
+    const auto l = static_cast<std::size_t>(level);
+    result.violation[l] = w.level_norm[l].value();
   }
 }
 
@@ -590,7 +619,7 @@ HqpStatus Cascade<kStride>::run(bool warm, const SolveOptions& options) {
         return HqpStatus::kMaxIterations;
       }
       ++result.iterations;
-      ++result.level_iterations[static_cast<std::size_t>(p)];
+      ++result.level_iterations[static_cast<std::size_t>(w.level_of[static_cast<std::size_t>(p)])];
       compute_step(p, regularisation);
       const Block block = ratio_test(end_row, tolerance);
       take_step(block.alpha, end_row);
@@ -618,43 +647,6 @@ HqpStatus Cascade<kStride>::run(bool warm, const SolveOptions& options) {
   return HqpStatus::kSolved;
 }
 
-/// Copies the stack into the flat row layout, coefficients zero-padded to the stride. Assumes
-/// validate() passed.
-void load(Impl& w, const Stack& stack) {
-  w.n = stack.n;
-  w.levels = static_cast<int>(stack.levels.size());
-  int r = 0;
-  for (int p = 0; p < w.levels; ++p) {
-    const Level& level = stack.levels[static_cast<std::size_t>(p)];
-    w.row_offset[static_cast<std::size_t>(p)] = r;
-    for (int i = 0; i < level.general_rows(); ++i, ++r) {
-      double* a = w.coeff.data() + static_cast<Eigen::Index>(r) * w.stride;
-      double norm2 = 0.0;
-      for (int j = 0; j < w.n; ++j) {
-        a[j] = level.A(i, j);
-        norm2 += a[j] * a[j];
-      }
-      std::fill(a + w.n, a + w.stride, 0.0);
-      w.variable[static_cast<std::size_t>(r)] = -1;
-      w.lo[static_cast<std::size_t>(r)] = level.lb[i];
-      w.hi[static_cast<std::size_t>(r)] = level.ub[i];
-      w.row_norm[static_cast<std::size_t>(r)] = std::sqrt(norm2);
-    }
-    for (int i = 0; i < level.bound_rows(); ++i, ++r) {
-      w.variable[static_cast<std::size_t>(r)] = level.bound_variable[i];
-      w.lo[static_cast<std::size_t>(r)] = level.bound_lb[i];
-      w.hi[static_cast<std::size_t>(r)] = level.bound_ub[i];
-      w.row_norm[static_cast<std::size_t>(r)] = 1.0;
-    }
-  }
-  w.row_offset[static_cast<std::size_t>(w.levels)] = r;
-  w.total_rows = r;
-  std::fill(w.role.begin(), w.role.begin() + r, Role::kInactive);
-  std::fill(w.enter_level.begin(), w.enter_level.begin() + r, -1);
-  w.x_ref.setZero();
-  if (stack.x_ref.size() != 0) w.x_ref.head(w.n) = stack.x_ref;
-}
-
 bool warm_shape_matches(const Impl& w) {
   if (!w.warm_valid || w.warm_n != w.n) return false;
   for (int p = 0; p <= w.levels; ++p) {
@@ -663,61 +655,26 @@ bool warm_shape_matches(const Impl& w) {
   return w.warm_offset[static_cast<std::size_t>(w.levels) + 1] == -1;
 }
 
-bool check_bounds(double lower, double upper, BadInputReason& reason) {
-  if (std::isnan(lower) || std::isnan(upper)) {
-    reason = BadInputReason::kNanBound;
-  } else if (lower > upper || lower == kInf || upper == -kInf) {
-    reason = BadInputReason::kLowerAboveUpper;
-  } else {
-    return true;
-  }
-  return false;
-}
-
-/// `a` is a row expression (no copy: this runs inside solve, which must not allocate).
-template <typename Row>
-bool check_row(const Row& a, double lower, double upper, BadInputReason& reason) {
-  if (!a.allFinite()) {
-    reason = BadInputReason::kNonFiniteCoefficient;
-    return false;
-  }
-  return check_bounds(lower, upper, reason);
-}
-
 }  // namespace
-
-void Level::add_row(const Eigen::Ref<const Eigen::RowVectorXd>& a, double lower, double upper) {
-  const Eigen::Index m = A.rows();
-  A.conservativeResize(m + 1, a.size());
-  A.row(m) = a;
-  lb.conservativeResize(m + 1);
-  ub.conservativeResize(m + 1);
-  lb[m] = lower;
-  ub[m] = upper;
-}
-
-void Level::add_bound(int variable, double lower, double upper) {
-  const Eigen::Index m = bound_variable.size();
-  bound_variable.conservativeResize(m + 1);
-  bound_lb.conservativeResize(m + 1);
-  bound_ub.conservativeResize(m + 1);
-  bound_variable[m] = variable;
-  bound_lb[m] = lower;
-  bound_ub[m] = upper;
-}
 
 HqpWorkspace::Impl::Impl(int max_variables, int max_rows_per_level, int max_levels_)
     : max_n(max_variables),
       max_rows(max_rows_per_level),
       max_levels(max_levels_),
       max_total(max_rows_per_level * max_levels_),
+      max_solver_levels(max_levels_ + max_total),
       stride(std::max(max_variables, kFixedStride)),
-      row_offset(static_cast<std::size_t>(max_levels_) + 1),
+      row_offset(static_cast<std::size_t>(max_solver_levels) + 1),
+      level_of(static_cast<std::size_t>(max_solver_levels) + 1),
+      tier_scale(static_cast<std::size_t>(max_solver_levels)),
       coeff(Eigen::MatrixXd::Zero(stride, max_total)),
       variable(static_cast<std::size_t>(max_total)),
       lo(static_cast<std::size_t>(max_total)),
       hi(static_cast<std::size_t>(max_total)),
       row_norm(static_cast<std::size_t>(max_total)),
+      exponent(static_cast<std::size_t>(max_total)),
+      weight(static_cast<std::size_t>(max_total)),
+      source_row(static_cast<std::size_t>(max_total)),
       role(static_cast<std::size_t>(max_total)),
       side(static_cast<std::size_t>(max_total)),
       value(static_cast<std::size_t>(max_total)),
@@ -737,11 +694,14 @@ HqpWorkspace::Impl::Impl(int max_variables, int max_rows_per_level, int max_leve
       s_row(static_cast<std::size_t>(max_rows_per_level)),
       perm(static_cast<std::size_t>(max_variables)),
       releasable(static_cast<std::size_t>(max_variables)),
+      level_exponent(static_cast<std::size_t>(max_rows_per_level)),
+      tier_top(static_cast<std::size_t>(max_rows_per_level) + 1),
+      level_norm(static_cast<std::size_t>(max_levels_)),
       warm_side(static_cast<std::size_t>(max_total), 0),
       warm_active_level(static_cast<std::size_t>(max_total), -1),
       enter_level(static_cast<std::size_t>(max_total), -1),
       warm_x(Eigen::VectorXd::Zero(stride)),
-      warm_offset(static_cast<std::size_t>(max_levels_) + 2, -1) {
+      warm_offset(static_cast<std::size_t>(max_solver_levels) + 2, -1) {
   result.x.reserve(static_cast<std::size_t>(max_n));
   result.violation.reserve(static_cast<std::size_t>(max_levels));
   result.level_iterations.reserve(static_cast<std::size_t>(max_levels) + 1);
@@ -765,60 +725,19 @@ HqpWorkspace& HqpWorkspace::operator=(HqpWorkspace&&) noexcept = default;
 
 void HqpWorkspace::reset_warm_start() { impl_->warm_valid = false; }
 
-BadInput validate(const Stack& stack, int max_variables, int max_rows_per_level, int max_levels) {
-  const int levels = static_cast<int>(stack.levels.size());
-  if (stack.n < 0 || (stack.x_ref.size() != 0 && stack.x_ref.size() != stack.n)) {
-    return {.level = -1, .row = -1, .reason = BadInputReason::kSizeMismatch};
-  }
-  if (!stack.x_ref.allFinite()) return {.level = -1, .row = -1, .reason = BadInputReason::kNonFiniteCoefficient};
-  if ((max_variables >= 0 && stack.n > max_variables) || (max_levels >= 0 && levels > max_levels)) {
-    return {.level = -1, .row = -1, .reason = BadInputReason::kExceedsWorkspace};
-  }
-  for (int p = 0; p < levels; ++p) {
-    const Level& level = stack.levels[static_cast<std::size_t>(p)];
-    const Eigen::Index m = level.A.rows();
-    if ((m > 0 && level.A.cols() != stack.n) || level.lb.size() != m || level.ub.size() != m ||
-        level.bound_lb.size() != level.bound_variable.size() ||
-        level.bound_ub.size() != level.bound_variable.size()) {
-      return {.level = p, .row = -1, .reason = BadInputReason::kSizeMismatch};
-    }
-    if (max_rows_per_level >= 0 && level.rows() > max_rows_per_level) {
-      return {.level = p, .row = -1, .reason = BadInputReason::kExceedsWorkspace};
-    }
-    BadInputReason reason = BadInputReason::kNone;
-    // One vectorised finiteness test of the whole matrix (a - a is 0 for finite a, NaN for the
-    // rest); rows are tested only to find the bad one.
-    const bool finite = (level.A - level.A).sum() == 0.0;
-    for (int i = 0; i < level.general_rows(); ++i) {
-      const bool row_ok = finite ? check_bounds(level.lb[i], level.ub[i], reason)
-                                 : check_row(level.A.row(i), level.lb[i], level.ub[i], reason);
-      if (!row_ok) return {.level = p, .row = i, .reason = reason};
-    }
-    for (int i = 0; i < level.bound_rows(); ++i) {
-      const int row = level.general_rows() + i;
-      const int j = level.bound_variable[i];
-      if (j < 0 || j >= stack.n) return {.level = p, .row = row, .reason = BadInputReason::kVariableOutOfRange};
-      if (!check_bounds(level.bound_lb[i], level.bound_ub[i], reason)) {
-        return {.level = p, .row = row, .reason = reason};
-      }
-    }
-  }
-  return {};
-}
-
 const HqpResult& solve(const Stack& stack, HqpWorkspace& workspace, const SolveOptions& options) {
   Impl& w = workspace.impl();
   HqpResult& result = w.result;
   result.iterations = 0;
-  result.bad = validate(stack, w.max_n, w.max_rows, w.max_levels);
+  result.bad = validate_shape(stack, w.max_n, w.max_rows, w.max_levels);
+  if (result.bad.reason == BadInputReason::kNone) result.bad = load_stack(w, stack);
   if (result.bad.reason != BadInputReason::kNone) {
     result.status = HqpStatus::kBadInput;
     w.warm_valid = false;
     return result;
   }
-  load(w, stack);
   const bool warm = options.warm_start && warm_shape_matches(w);
-  result.level_iterations.resize(static_cast<std::size_t>(w.levels) + 1);
+  result.level_iterations.resize(static_cast<std::size_t>(w.stack_levels) + 1);
   std::fill(result.level_iterations.begin(), result.level_iterations.end(), 0);
   result.status = w.stride == kFixedStride ? Cascade<kFixedStride>(w).run(warm, options)
                                            : Cascade<Eigen::Dynamic>(w).run(warm, options);
@@ -827,55 +746,8 @@ const HqpResult& solve(const Stack& stack, HqpWorkspace& workspace, const SolveO
   std::copy(w.enter_level.begin(), w.enter_level.begin() + w.total_rows, w.warm_active_level.begin());
   w.warm_n = w.n;
   for (int p = 0; p <= w.levels; ++p) w.warm_offset[static_cast<std::size_t>(p)] = w.row_offset[static_cast<std::size_t>(p)];
-  for (int p = w.levels + 1; p < static_cast<int>(w.warm_offset.size()); ++p) w.warm_offset[static_cast<std::size_t>(p)] = -1;
+  w.warm_offset[static_cast<std::size_t>(w.levels) + 1] = -1;
   return result;
-}
-
-const char* to_string(HqpStatus status) {
-  switch (status) {
-    case HqpStatus::kSolved: return "solved";
-    case HqpStatus::kMaxIterations: return "max_iterations";
-    case HqpStatus::kBadInput: return "bad_input";
-  }
-  return "unknown";
-}
-
-const char* to_string(BadInputReason reason) {
-  switch (reason) {
-    case BadInputReason::kNone: return "none";
-    case BadInputReason::kSizeMismatch: return "size_mismatch";
-    case BadInputReason::kNonFiniteCoefficient: return "non_finite_coefficient";
-    case BadInputReason::kNanBound: return "nan_bound";
-    case BadInputReason::kLowerAboveUpper: return "lower_above_upper";
-    case BadInputReason::kVariableOutOfRange: return "variable_out_of_range";
-    case BadInputReason::kExceedsWorkspace: return "exceeds_workspace";
-  }
-  return "unknown";
-}
-
-const char* to_string(RowState state) {
-  switch (state) {
-    case RowState::kInactive: return "inactive";
-    case RowState::kAtLower: return "at_lower";
-    case RowState::kAtUpper: return "at_upper";
-    case RowState::kFixed: return "fixed";
-  }
-  return "unknown";
-}
-
-std::vector<double> level_violations(const Stack& stack, const Eigen::Ref<const Eigen::VectorXd>& x) {
-  std::vector<double> out;
-  for (const Level& level : stack.levels) {
-    double sum = 0.0;
-    auto add = [&sum](double v, double lower, double upper) {
-      const double e = v > upper ? v - upper : (v < lower ? lower - v : 0.0);
-      sum += e * e;
-    };
-    for (int i = 0; i < level.general_rows(); ++i) add(level.A.row(i).dot(x), level.lb[i], level.ub[i]);
-    for (int i = 0; i < level.bound_rows(); ++i) add(x[level.bound_variable[i]], level.bound_lb[i], level.bound_ub[i]);
-    out.push_back(std::sqrt(sum));
-  }
-  return out;
 }
 
 }  // namespace apple::hqp

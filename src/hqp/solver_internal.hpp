@@ -1,6 +1,9 @@
 #pragma once
-// Internals of hqp::solve: the workspace layout. Not installed; only solver.cpp and its tests use it.
+// Internals of hqp::solve: the workspace layout, and loading a stack into it. Not installed; only
+// the solver's sources and its tests use it.
 
+#include <bit>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -25,6 +28,23 @@ inline constexpr std::uint8_t kUpper = 1;
 /// length and vectorise (docs/hqp.md, "Implementation").
 inline constexpr int kFixedStride = 8;
 
+/// A 2-norm accumulated as largest * sqrt(sum of squares relative to it), which cannot overflow
+/// before the norm itself does.
+struct ScaledNorm {
+  double largest = 0.0;
+  double sum = 0.0;
+
+  void add(double v) {
+    if (v > largest) {
+      sum = sum * (largest / v) * (largest / v) + 1.0;
+      largest = v;
+    } else if (v > 0.0) {
+      sum += (v / largest) * (v / largest);
+    }
+  }
+  [[nodiscard]] double value() const { return largest * std::sqrt(sum); }
+};
+
 struct HqpWorkspace::Impl {
   Impl(int max_variables, int max_rows_per_level, int max_levels);
 
@@ -32,17 +52,32 @@ struct HqpWorkspace::Impl {
   int max_rows;
   int max_levels;
   int max_total;
+  int max_solver_levels;  // max_levels + max_total: every tier holds a row, an empty level is one
   int stride;  // entries of every vector over the variables: kFixedStride, or max_n if larger
 
-  // The stack being solved, flattened: flat row r is row (r - row_offset[p]) of level p.
+  // The stack being solved, flattened and scaled (load_stack). Each general row and its bounds are
+  // multiplied by 2^-exponent, the exact power of two (exponent a multiple of 10) that brings its
+  // 2-norm into [2^-5, 2^5): rows of ordinary size are left as they are, and no row's
+  // scale costs accuracy or overflows a product. Each stack level is one or more solver levels
+  // ("tiers"): a level whose rows' scales span more than kTierGap binary orders is solved largest
+  // rows first, as the weighted least squares does in the limit.
+  // Flat row r belongs to solver level p if row_offset[p] <= r < row_offset[p + 1].
   int n = 0;
-  int levels = 0;
+  int levels = 0;                  // solver levels
+  int stack_levels = 0;            // the stack's levels
   int total_rows = 0;
-  std::vector<int> row_offset;     // (P + 1)
-  Eigen::MatrixXd coeff;           // (stride x max_total) column r = coefficients of row r, zero-padded
+  std::vector<int> row_offset;     // (levels + 1)
+  std::vector<int> level_of;       // (levels + 1) stack level of each solver level; the last: stack_levels
+  std::vector<int> tier_scale;     // (levels) largest scale exponent of the solver level's rows: a
+                                   // weighted residual times 2^tier_scale is in the stack's units
+  Eigen::MatrixXd coeff;           // (stride x max_total) column r = scaled coefficients of row r, zero-padded
   std::vector<int> variable;       // (T) bound rows: variable index; general rows: -1
-  std::vector<double> lo, hi;      // (T)
-  std::vector<double> row_norm;    // (T)
+  std::vector<double> lo, hi;      // (T) scaled bounds
+  std::vector<double> row_norm;    // (T) 2-norm of the scaled row
+  std::vector<int> exponent;       // (T) the row was scaled by 2^-exponent (0 for bound rows)
+  std::vector<double> weight;      // (T) factor of the row's scaled residual in its level's
+                                   // objective: 2^(exponent - largest exponent in its tier)
+  std::vector<int> source_row;     // (T) the row's index in the stack's flat numbering
   std::vector<Role> role;          // (T)
   std::vector<std::uint8_t> side;  // (T) kLower / kUpper
   // a_r x for the current x, kept up to date by every step for the rows the step can move (rows
@@ -69,6 +104,9 @@ struct HqpWorkspace::Impl {
   std::vector<int> s_row;                              // (max_rows) objective rows
   std::vector<int> perm;                               // (max_n)
   std::vector<int> releasable;                         // (max_n)
+  std::vector<int> level_exponent;                     // (max_rows) load_stack: exponents of one level's rows
+  std::vector<int> tier_top;                           // (max_rows + 1) load_stack: largest exponent of each tier
+  std::vector<ScaledNorm> level_norm;                  // (max_levels) write_result: violation norms
 
   // Warm start: the side each row had in its level's objective at the end of the last solve.
   std::vector<std::uint8_t> warm_side;  // (max_total) 0 none, 1 + kLower, 1 + kUpper
@@ -77,11 +115,62 @@ struct HqpWorkspace::Impl {
   std::vector<int> warm_active_level;   // (max_total)
   std::vector<int> enter_level;         // (max_total)
   Eigen::VectorXd warm_x;               // (stride) the last solution
-  std::vector<int> warm_offset;         // (max_levels + 1) shape of the last stack
+  std::vector<int> warm_offset;         // (max_solver_levels + 2) shape of the last stack, -1 beyond
   int warm_n = -1;
   bool warm_valid = false;
 
   HqpResult result;
 };
+
+/// Stack levels whose rows' binary exponents differ by this much or more are solved as separate
+/// tiers: their weights differ by at least 2^20, so the weighted optimum is the tiered one to
+/// about 2^-40 relative, while one least-squares problem over both would lose the small rows to
+/// the rank test.
+inline constexpr int kTierGap = 20;
+
+/// validate() without the representability test, which load_stack does as it scales the rows.
+[[nodiscard]] BadInput validate_shape(const Stack& stack, int max_variables, int max_rows_per_level,
+                                      int max_levels);
+
+/// Copies `stack` into the workspace's flat, scaled, tiered layout (the comment on Impl). Returns
+/// kNotRepresentable for a row whose scaled bound leaves double's range; assumes the rest of
+/// validate() passed.
+[[nodiscard]] BadInput load_stack(HqpWorkspace::Impl& w, const Stack& stack);
+
+/// 2^k, exactly and without a library call, for k in [-1022, 1023] (the normal range).
+[[nodiscard]] inline double power_of_two(int k) {
+  return std::bit_cast<double>(static_cast<std::uint64_t>(k + 1023) << 52);
+}
+
+/// x * 2^e, exact unless the result leaves the normal range; e may be any int (one factor of the
+/// normal range, or two for the exponents of products of extreme rows).
+[[nodiscard]] inline double times_power_of_two(double x, int e) {
+  if (e == 0) return x;
+  if (e >= -1022 && e <= 1023) return x * power_of_two(e);
+  if (e < -2044) return x * 0.0;
+  if (e > 2046) return x * kInf;
+  const int half = e / 2;
+  return x * power_of_two(half) * power_of_two(e - half);
+}
+
+/// e with |x| in [2^e, 2^(e+1)) for finite x != 0; 0 for x == 0.
+[[nodiscard]] inline int binary_exponent(double x) {
+  if (x == 0.0) return 0;
+  // The exponent field of a normal number; ilogb only for subnormals.
+  const int biased = static_cast<int>((std::bit_cast<std::uint64_t>(x) >> 52) & 0x7ff);
+  return biased != 0 ? biased - 1023 : std::ilogb(x);
+}
+
+/// The exponent a row of binary exponent e is scaled by: the multiple of 10 nearest e.
+[[nodiscard]] inline int scale_exponent(int e) { return e >= -5 ? (e + 5) / 10 * 10 : -((-e + 4) / 10 * 10); }
+
+/// The binary exponent e of a row's 2-norm (|a| in [2^e, 2^(e+1)); 0 for a zero row): the n
+/// coefficients a[0], a[stride], ..., and norm2, their sum of squares as computed (which may have
+/// overflowed or underflowed: then it is computed again, scaled).
+[[nodiscard]] int row_exponent(const double* a, Eigen::Index stride, int n, double norm2);
+
+/// Whether lower <= a x <= upper still constrains representable x after the row is scaled by
+/// 2^-e: false if the lower bound overflows to +inf or the upper one to -inf.
+[[nodiscard]] bool bounds_representable(double lower, double upper, int e);
 
 }  // namespace apple::hqp

@@ -5,7 +5,7 @@
 // on the kinematics alone with the skill's own phase stacks and completion tests (pick_recipes.hpp):
 // palm upright, then upside down (the hand is symmetric under a half turn about its approach axis),
 // each free slot in the pattern's order. The first candidate whose rehearsal completes is the plan
-// (docs/mission.md, "Rehearsal").
+// (docs/pick_place.md, "Rehearsal").
 //
 // The planner owns its controller, kinematics and detector workspace, so it shares nothing mutable
 // with the tick: the skill copies what the plan needs into a PlanRequest before it starts the job and

@@ -1,5 +1,5 @@
 #pragma once
-// PickPlaceConfig: every tunable number of the pick-and-place skill (docs/mission.md), a plain
+// PickPlaceConfig: every tunable number of the pick-and-place skill (docs/pick_place.md), a plain
 // aggregate with defaults for the APPLE arm in the simulator. Each struct lists its fields once
 // (visit_fields), which reads it from YAML (read_config: every key optional, unknown keys rejected),
 // writes the effective configuration into a run's output folder (write_config) and documents it
@@ -43,7 +43,7 @@ struct TargetConfig {
 struct LayerPattern {
   std::string pallet = "eur_half";  // the catalogue's pallet on the forks: its deck is the layer's surface
   // m, grid centre from the pallet's centre: towards the mast and away from the arm, so the slots
-  // nearest the arm are still reached with the palm upside down (docs/mission.md, "Rehearsal").
+  // nearest the arm are still reached with the palm upside down (docs/pick_place.md, "Rehearsal").
   Eigen::Vector2d grid_center_offset{0.08, 0.1};
   int rows = 2;        // along the truck y axis
   int columns = 3;     // along the truck x axis
@@ -110,7 +110,7 @@ struct PickPlaceConfig {
   /// Sector set per target. The clearance is 0.095 m rather than the demo's 0.07: the palm then stops
   /// about 0.187 m from a bottle's axis, where the fully open fingers (whose pads face forward 0.135 m
   /// in front of the palm) pass 0.019 m in front of the bottle and of its neighbours in the same row
-  /// (docs/mission.md, "Finger clearance"); the pull-in draws the bottle to the palm afterwards.
+  /// (docs/pick_place.md, "Finger clearance"); the pull-in draws the bottle to the palm afterwards.
   grasp::CylinderIntervalConfig interval{.clearance = 0.095};
   /// The grasp interval is entered aiming 0.018 m inside it, near the shell's middle.
   grasp::Aim aim{.inside = 0.018, .inside_angle = 0.01};

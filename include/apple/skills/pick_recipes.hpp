@@ -1,5 +1,5 @@
 #pragma once
-// The controller stack of each pick-and-place phase as a value (docs/mission.md, "State machine"),
+// The controller stack of each pick-and-place phase as a value (docs/pick_place.md, "State machine"),
 // and the test that says when the phase is done. The skill, its kinematic rehearsal and
 // `apple eval grasp` all build their stacks here, so what is rehearsed and evaluated is what runs.
 //
