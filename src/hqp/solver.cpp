@@ -52,8 +52,9 @@ struct Block {
 };
 
 /// The active-set cascade on the workspace. kStride is the compile-time length of every vector
-/// over the variables (Impl::stride), or Eigen::Dynamic for workspaces wider than kFixedStride:
-/// with a fixed length, dot products, Q^T a and the Givens rotations unroll and vectorise.
+/// over the variables (Impl::stride, one of kFixedStrides), or Eigen::Dynamic for wider
+/// workspaces: with a fixed length, dot products, Q^T a and the Givens rotations unroll and
+/// vectorise.
 template <int kStride>
 class Cascade {
  public:
@@ -663,7 +664,7 @@ HqpWorkspace::Impl::Impl(int max_variables, int max_rows_per_level, int max_leve
       max_levels(max_levels_),
       max_total(max_rows_per_level * max_levels_),
       max_solver_levels(max_levels_ + max_total),
-      stride(std::max(max_variables, kFixedStride)),
+      stride(stride_for(max_variables)),
       row_offset(static_cast<std::size_t>(max_solver_levels) + 1),
       level_of(static_cast<std::size_t>(max_solver_levels) + 1),
       tier_scale(static_cast<std::size_t>(max_solver_levels)),
@@ -739,8 +740,12 @@ const HqpResult& solve(const Stack& stack, HqpWorkspace& workspace, const SolveO
   const bool warm = options.warm_start && warm_shape_matches(w);
   result.level_iterations.resize(static_cast<std::size_t>(w.stack_levels) + 1);
   std::fill(result.level_iterations.begin(), result.level_iterations.end(), 0);
-  result.status = w.stride == kFixedStride ? Cascade<kFixedStride>(w).run(warm, options)
-                                           : Cascade<Eigen::Dynamic>(w).run(warm, options);
+  switch (w.stride) {
+    case kFixedStrides[0]: result.status = Cascade<kFixedStrides[0]>(w).run(warm, options); break;
+    case kFixedStrides[1]: result.status = Cascade<kFixedStrides[1]>(w).run(warm, options); break;
+    case kFixedStrides[2]: result.status = Cascade<kFixedStrides[2]>(w).run(warm, options); break;
+    default: result.status = Cascade<Eigen::Dynamic>(w).run(warm, options); break;
+  }
   w.warm_valid = result.status == HqpStatus::kSolved;
   w.warm_x = w.x;
   std::copy(w.enter_level.begin(), w.enter_level.begin() + w.total_rows, w.warm_active_level.begin());

@@ -23,10 +23,19 @@ enum class Role : std::uint8_t {
 inline constexpr std::uint8_t kLower = 0;
 inline constexpr std::uint8_t kUpper = 1;
 
-/// Vectors over the variables are stored with this many entries when the workspace holds at most
-/// this many variables, zero-padded beyond n: the solver's hot loops then have a compile-time
-/// length and vectorise (docs/hqp.md, "Implementation").
-inline constexpr int kFixedStride = 8;
+/// Vectors over the variables are stored with the first of these lengths that holds the
+/// workspace's variables, zero-padded beyond n: the solver's hot loops then have a compile-time
+/// length and vectorise (docs/hqp.md, "Implementation"). Wider workspaces use their own width at
+/// run time.
+inline constexpr int kFixedStrides[] = {8, 16, 32};
+
+/// The stride of a workspace for `max_variables` variables.
+[[nodiscard]] constexpr int stride_for(int max_variables) {
+  for (const int stride : kFixedStrides) {
+    if (max_variables <= stride) return stride;
+  }
+  return max_variables;
+}
 
 /// A 2-norm accumulated as largest * sqrt(sum of squares relative to it), which cannot overflow
 /// before the norm itself does.
@@ -53,7 +62,7 @@ struct HqpWorkspace::Impl {
   int max_levels;
   int max_total;
   int max_solver_levels;  // max_levels + max_total: every tier holds a row, an empty level is one
-  int stride;  // entries of every vector over the variables: kFixedStride, or max_n if larger
+  int stride;  // entries of every vector over the variables: stride_for(max_n)
 
   // The stack being solved, flattened and scaled (load_stack). Each general row and its bounds are
   // multiplied by 2^-exponent, the exact power of two (exponent a multiple of 10) that brings its

@@ -22,9 +22,12 @@ std::int64_t allocations_during(const auto& body) {
 TEST(HqpSolveAllocation, NoHeapAllocationAfterTheWorkspaceIsBuilt) {
   const Stack stacks[] = {apple::testing::make_stack_a(), apple::testing::make_stack_b(), apple::testing::make_grasp_like_stack(), apple::testing::make_stack_a(7)};
   // 7 variables run the fixed-length variant of the solver, 10 the run-time-length one.
-  HqpWorkspace fixed_workspace(7, 30, 6);
-  HqpWorkspace workspace(10, 30, 6);
-  for (HqpWorkspace* ws : {&fixed_workspace, &workspace}) {
+  // Vectors of 8, 16 and 32 entries, and of run-time length (40).
+  HqpWorkspace workspace_8(7, 30, 6);
+  HqpWorkspace workspace_16(10, 30, 6);
+  HqpWorkspace workspace_32(20, 30, 6);
+  HqpWorkspace workspace_40(40, 30, 6);
+  for (HqpWorkspace* ws : {&workspace_8, &workspace_16, &workspace_32, &workspace_40}) {
     for (const Stack& stack : stacks) {
       for (const bool warm : {false, true, true}) {
         int iterations = 0;
@@ -43,7 +46,7 @@ TEST(HqpSolveAllocation, NoHeapAllocationAfterTheWorkspaceIsBuilt) {
   // Bad input is reported without allocating either.
   Stack bad = apple::testing::make_stack_b();
   bad.levels[1].lb[0] = std::nan("");
-  const std::int64_t count = allocations_during([&] { EXPECT_EQ(solve(bad, workspace).status, HqpStatus::kBadInput); });
+  const std::int64_t count = allocations_during([&] { EXPECT_EQ(solve(bad, workspace_16).status, HqpStatus::kBadInput); });
   EXPECT_EQ(count, 0);
 }
 

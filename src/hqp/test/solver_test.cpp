@@ -130,11 +130,14 @@ TEST(HqpSolve, MatchesOracleOnRandomStacks) {
   EXPECT_GT(infeasible_levels, kStacks / 4);
 }
 
-TEST(HqpSolve, WideWorkspaceMatchesTheOracle) {
-  // A workspace for more than kFixedStride variables runs the run-time-length variant of the
-  // solver (docs/hqp.md, "Implementation"); the same stacks must give the oracle's answer.
-  HqpWorkspace workspace(12, 60, 6);
-  for (int i = 0; i < kStacks / 2; ++i) {
+class HqpWideWorkspace : public ::testing::TestWithParam<int> {};
+
+TEST_P(HqpWideWorkspace, MatchesTheOracle) {
+  // Workspaces of 12 and 24 variables run the solver with vectors of 16 and 32 entries, one of
+  // 40 the run-time-length variant (docs/hqp.md, "Implementation"); the same stacks of up to 8
+  // variables must give the oracle's answer in each.
+  HqpWorkspace workspace(GetParam(), 60, 6);
+  for (int i = 0; i < kStacks / 4; ++i) {
     const auto seed = static_cast<std::uint32_t>(13000 + i);
     const Kind kind = static_cast<Kind>(i % 5);
     SCOPED_TRACE("seed " + std::to_string(seed) + " kind " + kind_name(kind));
@@ -152,6 +155,8 @@ TEST(HqpSolve, WideWorkspaceMatchesTheOracle) {
     EXPECT_LT((result.x_vector() - oracle.x).lpNorm<Eigen::Infinity>(), 1e-5 * (1.0 + oracle.x.norm()));
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Widths, HqpWideWorkspace, ::testing::Values(12, 24, 40));
 
 TEST(HqpSolve, LowerLevelsNeverDegradeHigherOnes) {
   HqpWorkspace full_workspace(8, 60, 6);
