@@ -56,13 +56,12 @@ int copy_coefficients(Impl& w, const Level& level, int i, int r) {
 }
 
 /// Flat row r, whose coefficients copy_coefficients wrote, becomes row i of `level` scaled by
-/// 2^-s, s = scale_exponent(e) (a bound row, if i is one, unscaled), with weight 2^(s - top) in its
-/// tier, top = the largest s in the tier.
-void finish_row(Impl& w, const Level& level, int i, int r, int e, int top) {
+/// 2^-s, s = scale_exponent(e) (a bound row, if i is one, unscaled), with weight 2^(s - tier_scale).
+void finish_row(Impl& w, const Level& level, int i, int r, int e, int tier_scale) {
   const auto row = static_cast<std::size_t>(r);
   const int s = scale_exponent(e);
   w.exponent[row] = s;
-  w.weight[row] = times_power_of_two(1.0, s - top);
+  w.weight[row] = times_power_of_two(1.0, s - tier_scale);
   if (i >= level.general_rows()) {
     const int b = i - level.general_rows();
     w.variable[row] = level.bound_variable[b];
@@ -119,7 +118,7 @@ BadInput load_stack(Impl& w, const Stack& stack) {
     const int first_source = r;
     result.row_offset[static_cast<std::size_t>(level_index)] = first_source;
     const int m = level.rows();
-    // One pass for the usual case: one tier, whose largest row needs no scaling (top = 0).
+    // One pass for the usual case: one tier, whose largest row needs no scaling (tier_scale 0).
     int low = 0;
     int high = 0;
     for (int i = 0; i < m; ++i) {
@@ -151,7 +150,7 @@ BadInput load_stack(Impl& w, const Stack& stack) {
       w.level_of[static_cast<std::size_t>(p)] = level_index;
       const int top = w.tier_top[static_cast<std::size_t>(t)];
       const int below = t + 1 < tiers ? w.tier_top[static_cast<std::size_t>(t) + 1] : INT_MIN;
-      w.tier_scale[static_cast<std::size_t>(p)] = scale_exponent(top);
+      w.tier_scale[static_cast<std::size_t>(p)] = scale_exponent(top) == 0 ? 0 : top;
       for (int i = 0; i < m; ++i) {
         const int e = w.level_exponent[static_cast<std::size_t>(i)];
         if (e > top || e <= below) continue;

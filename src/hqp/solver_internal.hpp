@@ -64,12 +64,15 @@ struct HqpWorkspace::Impl {
   int max_solver_levels;  // max_levels + max_total: every tier holds a row, an empty level is one
   int stride;  // entries of every vector over the variables: stride_for(max_n)
 
-  // The stack being solved, flattened and scaled (load_stack). Each general row and its bounds are
-  // multiplied by 2^-exponent, the exact power of two (exponent a multiple of 10) that brings its
-  // 2-norm into [2^-5, 2^5): rows of ordinary size are left as they are, and no row's
-  // scale costs accuracy or overflows a product. Each stack level is one or more solver levels
+  // The stack being solved, flattened and scaled (load_stack). A general row of extreme size
+  // (2-norm outside [2^-20, 2^21)) is multiplied with its bounds by 2^-exponent, the exact power of
+  // two (exponent a multiple of 10) that brings its 2-norm into [2^-5, 2^5): no row's scale then
+  // costs accuracy or overflows a product. Each stack level is one or more solver levels
   // ("tiers"): a level whose rows' scales span more than kTierGap binary orders is solved largest
-  // rows first, as the weighted least squares does in the limit.
+  // rows first, as the weighted least squares does in the limit. In a tier, a row's scaled
+  // residual is weighted by 2^(exponent - tier_scale), so the tier's least squares is the stack's
+  // own, divided by 2^tier_scale: 0 for a tier of ordinary rows, else the binary exponent of its
+  // largest row (whose weighted norm is then in [1, 2)).
   // Flat row r belongs to solver level p if row_offset[p] <= r < row_offset[p + 1].
   int n = 0;
   int levels = 0;                  // solver levels
@@ -77,15 +80,15 @@ struct HqpWorkspace::Impl {
   int total_rows = 0;
   std::vector<int> row_offset;     // (levels + 1)
   std::vector<int> level_of;       // (levels + 1) stack level of each solver level; the last: stack_levels
-  std::vector<int> tier_scale;     // (levels) largest scale exponent of the solver level's rows: a
-                                   // weighted residual times 2^tier_scale is in the stack's units
+  std::vector<int> tier_scale;     // (levels) a weighted residual times 2^tier_scale is in the
+                                   // stack's units (the comment above)
   Eigen::MatrixXd coeff;           // (stride x max_total) column r = scaled coefficients of row r, zero-padded
   std::vector<int> variable;       // (T) bound rows: variable index; general rows: -1
   std::vector<double> lo, hi;      // (T) scaled bounds
   std::vector<double> row_norm;    // (T) 2-norm of the scaled row
   std::vector<int> exponent;       // (T) the row was scaled by 2^-exponent (0 for bound rows)
   std::vector<double> weight;      // (T) factor of the row's scaled residual in its level's
-                                   // objective: 2^(exponent - largest exponent in its tier)
+                                   // objective: 2^(exponent - tier_scale)
   std::vector<int> source_row;     // (T) the row's index in the stack's flat numbering
   std::vector<Role> role;          // (T)
   std::vector<std::uint8_t> side;  // (T) kLower / kUpper
@@ -170,8 +173,16 @@ inline constexpr int kTierGap = 20;
   return biased != 0 ? biased - 1023 : std::ilogb(x);
 }
 
-/// The exponent a row of binary exponent e is scaled by: the multiple of 10 nearest e.
-[[nodiscard]] inline int scale_exponent(int e) { return e >= -5 ? (e + 5) / 10 * 10 : -((-e + 4) / 10 * 10); }
+/// Rows whose binary exponent is within this of 0 (2-norms in [2^-20, 2^21), about 1e-6 to 2e6)
+/// are solved unscaled.
+inline constexpr int kUnscaledExponent = 20;
+
+/// The exponent a row of binary exponent e is scaled by: 0 for rows of ordinary size, else the
+/// multiple of 10 nearest e (the scaled 2-norm is then in [2^-5, 2^5)).
+[[nodiscard]] inline int scale_exponent(int e) {
+  if (e >= -kUnscaledExponent && e <= kUnscaledExponent) return 0;
+  return e >= 0 ? (e + 5) / 10 * 10 : -((-e + 4) / 10 * 10);
+}
 
 /// The binary exponent e of a row's 2-norm (|a| in [2^e, 2^(e+1)); 0 for a zero row): the n
 /// coefficients a[0], a[stride], ..., and norm2, their sum of squares as computed (which may have

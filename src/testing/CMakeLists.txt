@@ -2,9 +2,10 @@
 # hardware adapters' own tests, never linked into a capability library. The contract headers are
 # header-only and need GTest from whoever includes them.
 apple_add_library(testing
-  SOURCES example_stacks.cpp grasp_scene.cpp kinematics_fixtures.cpp
+  SOURCES example_stacks.cpp grasp_scene.cpp kinematics_fixtures.cpp random_stacks.cpp
   DEPS apple::core apple::catalog apple::robot apple::hqp apple::control apple::interfaces)
 apple_add_test(testing_example_stacks_test SOURCES test/example_stacks_test.cpp DEPS apple::testing)
+apple_add_test(testing_random_stacks_test SOURCES test/random_stacks_test.cpp DEPS apple::testing)
 
 # Counts operator new (allocation_counter.hpp). Its own target: it replaces the global operator
 # new, which only a test binary may do.

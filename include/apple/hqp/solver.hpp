@@ -4,8 +4,8 @@
 // Level p minimises the squared 2-norm of its own violations v_i = dist(a_i x, [lb_i, ub_i]) over
 // the set of x where every higher level keeps its optimal violations (the frozen slacks of eq. 4).
 // Rows are weighted by their own scale (a row scaled by 10 counts 100 times more in its level's
-// sum), but the solver works on rows scaled by exact powers of two to unit size, so a row's scale
-// never costs accuracy: a row of 1e300 or 1e-300 is solved like a row of 1, and a level whose
+// sum), but the solver scales rows of extreme size by exact powers of two, so a row's scale never
+// costs accuracy: a row of 1e300 or 1e-300 is solved like a row of 1, and a level whose
 // rows' scales differ by more than 2^20 is solved largest rows first (docs/hqp.md, "Scaling").
 // Below the last level, x is made unique by a strict regularisation level: the x closest to
 // Stack::x_ref (zero if empty) among all lexicographic optima. Infeasible levels are an expected
@@ -65,8 +65,8 @@ enum class RowState : std::uint8_t {
 struct SolveOptions {
   int max_iterations = 1000;  // least-squares solves (active-set steps) over all levels
   bool warm_start = true;     // start each level from the workspace's last active set
-  double tolerance = 1e-10;   // feasibility, multiplier and rank tolerance, relative to each
-                              // row's largest coefficient
+  double tolerance = 1e-10;   // feasibility, multiplier and rank tolerance, for rows of
+                              // order one (rows of extreme size are scaled to that first)
 };
 
 /// Output of solve(). Storage is preallocated by the workspace; do not grow the vectors.
