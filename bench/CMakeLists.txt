@@ -14,6 +14,20 @@ if(APPLE_WITH_PCL)
   target_link_libraries(apple_bench PRIVATE ${PCL_LIBRARIES})
   target_compile_definitions(apple_bench PRIVATE APPLE_WITH_PCL=1)
 endif()
+# The peers of `apple bench hqp` (hqp_peers.hpp), from sources the user provides: a folder holding
+# qpmad/ (github.com/asherikov/qpmad, with its generated include/qpmad/config.h) and lexls/
+# (github.com/jrl-umi3218/lexls), both header-only on Eigen. Nothing is downloaded; docs/hqp.md.
+set(APPLE_HQP_PEERS_DIR "" CACHE PATH "Folder with qpmad/ and lexls/ sources for apple bench hqp (optional)")
+if(APPLE_HQP_PEERS_DIR)
+  foreach(header qpmad/include/qpmad/config.h lexls/include/lexls/lexlsi.h)
+    if(NOT EXISTS "${APPLE_HQP_PEERS_DIR}/${header}")
+      message(FATAL_ERROR "APPLE_HQP_PEERS_DIR=${APPLE_HQP_PEERS_DIR} has no ${header} (docs/hqp.md, \"Benchmark\")")
+    endif()
+  endforeach()
+  target_sources(apple_bench PRIVATE hqp_peers.cpp)
+  target_include_directories(apple_bench SYSTEM PRIVATE "${APPLE_HQP_PEERS_DIR}/qpmad/include" "${APPLE_HQP_PEERS_DIR}/lexls/include")
+  target_compile_definitions(apple_bench PRIVATE APPLE_WITH_HQP_PEERS=1)
+endif()
 target_compile_definitions(apple_bench PRIVATE APPLE_SOURCE_ROOT="${APPLE_SOURCE_ROOT}")
 _apple_common(apple_bench)
 

@@ -1,6 +1,7 @@
-// apple bench hqp: the hierarchical QP, cold and warm-started, side by side with the plain cascade
-// (each level a dense QP rebuilt from scratch, as the paper's Gurobi cascade) and the SVD oracle.
-// The baselines have no warm start: their *_warm rows repeat the cold computation.
+// apple bench hqp: the hierarchical QP, cold and warm-started, side by side with two peers built
+// from their public sources when the build is given them (-DAPPLE_HQP_PEERS_DIR, docs/hqp.md): a
+// careful qpmad cascade and LexLS's LexLSI (hqp_peers.hpp). The peers solve cold; apple's *_warm
+// rows are to be read against their *_cold rows.
 //
 // Cases: stack_a and stack_b, the synthetic controller shapes of include/apple/hqp/
 // example_stacks.hpp; grasp, 50 stacks recorded from the closed-loop grasp of
@@ -11,7 +12,9 @@
 // consecutive ticks (1 s at 500 Hz) of one start, solved in order, so a warm solve starts from the
 // previous tick's active set exactly as in the controller (issue 11's figure). grasp_synthetic is
 // apple::testing::make_grasp_like_stack(): a cold start with many distance rows violated at once
-// (about 20 active-set steps), the worst case.
+// (about 20 active-set steps), the worst case. <family>_n<N>: 16 generated stacks of each family of
+// apple/testing/random_stacks.hpp with N = 8, 14, 20 and 30 variables. mpc: 8 condensed MPC stacks
+// of the truck's path tracking (60 variables, 120 bounds, 100 inequalities; make_mpc_stack).
 
 #include <benchmark/benchmark.h>
 #include <fmt/core.h>
@@ -23,12 +26,13 @@
 #include <string>
 #include <vector>
 
-#include "apple/testing/grasp_scene.hpp"
 #include "apple/control/task_library.hpp"
-#include "apple/testing/example_stacks.hpp"
-#include "apple/hqp/reference.hpp"
 #include "apple/hqp/solver.hpp"
+#include "apple/testing/example_stacks.hpp"
+#include "apple/testing/grasp_scene.hpp"
+#include "apple/testing/random_stacks.hpp"
 #include "bench_report.hpp"
+#include "hqp_peers.hpp"
 
 namespace apple::bench {
 namespace {
@@ -79,66 +83,139 @@ Stacks record_grasp_sequence() {
   return record_grasp(1, kTicks - 1, [](int, int) { return true; });
 }
 
-/// Registers `name`_cold and `name`_warm for every impl; each call solves the next stack of the
-/// sequence.
-void add_stack_cases(const std::string& name, const std::shared_ptr<const Stacks>& stacks) {
-  int max_rows = 1;
-  int max_levels = 1;
-  for (const hqp::Stack& stack : *stacks) {
-    for (const hqp::Level& level : stack.levels) max_rows = std::max(max_rows, level.rows());
-    max_levels = std::max(max_levels, static_cast<int>(stack.levels.size()));
+/// Workspace sizes for every stack of `stacks`.
+apple::testing::StackShape largest_shape(const Stacks& stacks) {
+  apple::testing::StackShape largest{.n = 1, .levels = 1, .rows_per_level = 1};
+  for (const hqp::Stack& stack : stacks) {
+    const apple::testing::StackShape shape = apple::testing::shape_of(stack);
+    largest = {.n = std::max(largest.n, shape.n), .levels = std::max(largest.levels, shape.levels),
+               .rows_per_level = std::max(largest.rows_per_level, shape.rows_per_level)};
   }
-  const int n = stacks->front().n;
-  for (const bool warm : {false, true}) {
-    const std::string case_name = name + (warm ? "_warm" : "_cold");
-    add_case(case_name, "apple", [stacks, n, max_rows, max_levels, warm](benchmark::State& state) {
-      hqp::HqpWorkspace workspace(n, max_rows, max_levels);
-      const hqp::SolveOptions options{.warm_start = warm};
-      // Fills the warm start. A stack the solver does not solve would time a different path.
-      if (const hqp::HqpStatus status = hqp::solve(stacks->back(), workspace, options).status;
-          status != hqp::HqpStatus::kSolved) {
-        state.SkipWithError(fmt::format("warm-up solve: {}", hqp::to_string(status)).c_str());
-        return;
+  return largest;
+}
+
+/// `case_name` for apple: each call solves the next stack of the sequence with one workspace,
+/// warm-started from the previous call's solve or cold.
+void add_apple_case(const std::string& case_name, const std::shared_ptr<const Stacks>& stacks, bool warm) {
+  add_case(case_name, "apple", [stacks, warm](benchmark::State& state) {
+    const apple::testing::StackShape shape = largest_shape(*stacks);
+    hqp::HqpWorkspace workspace(shape.n, shape.rows_per_level, shape.levels);
+    const hqp::SolveOptions options{.warm_start = warm};
+    // Fills the warm start. A stack the solver does not solve would time a different path.
+    if (const hqp::HqpStatus status = hqp::solve(stacks->back(), workspace, options).status;
+        status != hqp::HqpStatus::kSolved) {
+      state.SkipWithError(fmt::format("warm-up solve: {}", hqp::to_string(status)).c_str());
+      return;
+    }
+    std::size_t i = 0;
+    for (auto _ : state) {
+      const hqp::HqpResult& result = hqp::solve((*stacks)[i], workspace, options);
+      if (result.status != hqp::HqpStatus::kSolved) {
+        state.SkipWithError(fmt::format("solve of stack {}: {}", i, hqp::to_string(result.status)).c_str());
+        break;
       }
-      std::size_t i = 0;
-      for (auto _ : state) {
-        const hqp::HqpResult& result = hqp::solve((*stacks)[i], workspace, options);
-        if (result.status != hqp::HqpStatus::kSolved) {
-          state.SkipWithError(fmt::format("solve of stack {}: {}", i, hqp::to_string(result.status)).c_str());
-          break;
-        }
-        benchmark::DoNotOptimize(result.x.data());
-        benchmark::ClobberMemory();
-        i = (i + 1) % stacks->size();
+      benchmark::DoNotOptimize(result.x.data());
+      benchmark::ClobberMemory();
+      i = (i + 1) % stacks->size();
+    }
+  });
+}
+
+#if APPLE_WITH_HQP_PEERS
+/// `case_name` for a peer solver (QpmadCascade or LexlsSolver), sized once, cold on every call.
+template <typename Peer>
+void add_peer_case(const std::string& case_name, const std::string& impl, const std::shared_ptr<const Stacks>& stacks) {
+  add_case(case_name, impl, [stacks](benchmark::State& state) {
+    const apple::testing::StackShape shape = largest_shape(*stacks);
+    Peer peer(shape.n, shape.rows_per_level, shape.levels);
+    Eigen::VectorXd x;
+    std::size_t i = 0;
+    for (auto _ : state) {
+      if (!peer.solve((*stacks)[i], x)) {
+        state.SkipWithError(fmt::format("solve of stack {} failed", i).c_str());
+        break;
       }
-    });
-    add_case(case_name, "cascade", [stacks](benchmark::State& state) {
-      std::size_t i = 0;
-      for (auto _ : state) {
-        const hqp::ReferenceResult result = hqp::solve_plain_cascade((*stacks)[i]);
-        benchmark::DoNotOptimize(result.x.data());
-        i = (i + 1) % stacks->size();
-      }
-    });
-    add_case(case_name, "oracle", [stacks](benchmark::State& state) {
-      std::size_t i = 0;
-      for (auto _ : state) {
-        const hqp::ReferenceResult result = hqp::solve_reference((*stacks)[i]);
-        benchmark::DoNotOptimize(result.x.data());
-        i = (i + 1) % stacks->size();
-      }
-    });
+      benchmark::DoNotOptimize(x.data());
+      benchmark::ClobberMemory();
+      i = (i + 1) % stacks->size();
+    }
+  });
+}
+#endif
+
+#if APPLE_WITH_HQP_PEERS
+/// The stacks of `stacks` that both peers solve to apple's x (within 1e-6 relative); the others
+/// are left out of the case for every impl, so that all time the same problems, and said so on
+/// stderr. (qpmad needs a regularised Hessian, which biases or breaks some ill-conditioned levels;
+/// LexLSI can reach its factorization limit.)
+std::shared_ptr<const Stacks> solved_by_peers(const std::string& name, const Stacks& stacks) {
+  const apple::testing::StackShape shape = largest_shape(stacks);
+  hqp::HqpWorkspace workspace(shape.n, shape.rows_per_level, shape.levels);
+  QpmadCascade qpmad(shape.n, shape.rows_per_level, shape.levels);
+  LexlsSolver lexls(shape.n, shape.rows_per_level, shape.levels);
+  auto agrees = [&](auto& peer, const hqp::Stack& stack, const Eigen::VectorXd& expected) {
+    Eigen::VectorXd x;
+    return peer.solve(stack, x) && (x - expected).lpNorm<Eigen::Infinity>() <= 1e-6 * (1.0 + expected.norm());
+  };
+  auto kept = std::make_shared<Stacks>();
+  for (const hqp::Stack& stack : stacks) {
+    const hqp::HqpResult& result = hqp::solve(stack, workspace, {.warm_start = false});
+    const Eigen::VectorXd expected = result.x_vector();
+    if (result.status == hqp::HqpStatus::kSolved && agrees(qpmad, stack, expected) && agrees(lexls, stack, expected)) {
+      kept->push_back(stack);
+    }
+  }
+  if (kept->size() < stacks.size()) {
+    fmt::print(stderr, "bench hqp: {}: {} of {} stacks left out: a peer failed on them or disagreed with apple\n",
+               name, stacks.size() - kept->size(), stacks.size());
+  }
+  return kept;
+}
+#endif
+
+/// `name`_cold: apple and, when built with them, the peers, every one cold; with `warm` also
+/// `name`_warm: apple warm-started from the previous stack of the sequence (the peers are given
+/// no warm start, so their cold rows are the comparison).
+void add_stack_cases(const std::string& name, std::shared_ptr<const Stacks> stacks, bool warm) {
+#if APPLE_WITH_HQP_PEERS
+  // A sequence stays whole: its warm case needs consecutive ticks.
+  if (!warm) stacks = solved_by_peers(name, *stacks);
+  if (stacks->empty()) return;
+  add_apple_case(name + "_cold", stacks, false);
+  add_peer_case<QpmadCascade>(name + "_cold", "qpmad", stacks);
+  add_peer_case<LexlsSolver>(name + "_cold", "lexls", stacks);
+#else
+  add_apple_case(name + "_cold", stacks, false);
+#endif
+  if (warm) add_apple_case(name + "_warm", stacks, true);
+}
+
+/// 16 stacks of each generated family (apple/testing/random_stacks.hpp) at each size, cold.
+void add_family_cases() {
+  constexpr int kStacksPerCase = 16;
+  constexpr apple::testing::StackFamily kFamilies[] = {
+      apple::testing::StackFamily::kFeasible, apple::testing::StackFamily::kInfeasible,
+      apple::testing::StackFamily::kRankDeficient, apple::testing::StackFamily::kMixed};
+  for (const int n : {8, 14, 20, 30}) {
+    for (const apple::testing::StackFamily family : kFamilies) {
+      auto stacks = std::make_shared<const Stacks>(apple::testing::make_stack_family(family, n, kStacksPerCase, 1000));
+      add_stack_cases(fmt::format("{}_n{}", apple::testing::to_string(family), n), stacks, false);
+    }
   }
 }
 
 }  // namespace
 
 void add_hqp_cases() {
-  add_stack_cases("stack_a", std::make_shared<const Stacks>(Stacks{apple::testing::make_stack_a()}));
-  add_stack_cases("stack_b", std::make_shared<const Stacks>(Stacks{apple::testing::make_stack_b()}));
-  add_stack_cases("grasp", std::make_shared<const Stacks>(record_grasp_stacks()));
-  add_stack_cases("grasp_sequence", std::make_shared<const Stacks>(record_grasp_sequence()));
-  add_stack_cases("grasp_synthetic", std::make_shared<const Stacks>(Stacks{apple::testing::make_grasp_like_stack()}));
+  add_stack_cases("stack_a", std::make_shared<const Stacks>(Stacks{apple::testing::make_stack_a()}), true);
+  add_stack_cases("stack_b", std::make_shared<const Stacks>(Stacks{apple::testing::make_stack_b()}), true);
+  add_stack_cases("grasp", std::make_shared<const Stacks>(record_grasp_stacks()), true);
+  add_stack_cases("grasp_sequence", std::make_shared<const Stacks>(record_grasp_sequence()), true);
+  add_stack_cases("grasp_synthetic", std::make_shared<const Stacks>(Stacks{apple::testing::make_grasp_like_stack()}), true);
+  add_family_cases();
+  Stacks mpc;
+  for (std::uint32_t seed = 1; seed <= 8; ++seed) mpc.push_back(apple::testing::make_mpc_stack(seed));
+  add_stack_cases("mpc", std::make_shared<const Stacks>(std::move(mpc)), false);
 }
 
 }  // namespace apple::bench

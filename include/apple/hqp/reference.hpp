@@ -8,8 +8,10 @@
 // Each QP is solved by a textbook primal active-set method in the full (x, w) space, with Bland's
 // rule against cycling, rebuilding every factorization from scratch at every step:
 //   * solve_reference: the oracle; nullspaces and least-squares by SVD (JacobiSVD).
-//   * solve_plain_cascade: the benchmark baseline, as the paper's authors rebuilt one Gurobi model
-//     per level per tick: no warm start, no shared factorization; column-pivoted QR instead of SVD.
+//   * solve_plain_cascade: the same with column-pivoted QR instead of SVD, a second opinion in the
+//     tests. (It was the benchmark baseline until issue 11: a model rebuilt per level per tick, as
+//     the paper's Gurobi cascade, it is 9-11x slower than a careful qpmad cascade, so ratios
+//     against it flattered; `apple bench hqp` now compares with qpmad and LexLS.)
 // They allocate freely and may throw std::invalid_argument on bad input (they are not tick code).
 
 #include <vector>
