@@ -2,7 +2,6 @@
 // levels of widely different row scales split into tiers (solver_internal.hpp).
 
 #include <algorithm>
-#include <bit>
 #include <climits>
 #include <cmath>
 #include <limits>
