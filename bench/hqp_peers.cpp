@@ -8,7 +8,9 @@
 #include <qpmad/solver.h>
 
 #include <algorithm>
+#include <cmath>
 #include <exception>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -29,19 +31,25 @@ bool fits(const hqp::Stack& stack, int max_n, int max_rows, int max_levels) {
 // ---------------------------------------------------------------------------------------------
 // qpmad: the cascade of docs/hqp.md, one QP per level.
 
-// qpmad needs a positive definite Hessian, and a level's objective is only semidefinite in x: the
-// slack levels add eps |x|^2 (eliminating the equalities' slacks does not remove the need). The
+// The values below were chosen against hqp::solve on 4,808 stacks: 4,000 random ones (4 to 30
+// variables, 1 to 4 levels, every row type, infeasible and rank-deficient levels) and the 808 of
+// apple/testing/random_stacks.hpp (its four families at n = 8, 14, 20, 30, 50 each, and 8 MPC).
+//
+// qpmad needs a positive definite Hessian, and a level's objective is only semidefinite in x
+// (eliminating the equalities' slacks does not change that): the slack levels add eps |x|^2. The
 // regularised level meets its rows only to about eps |x| / sigma^2 (sigma the smallest singular
-// value of its rows), a bias the frozen intervals carry down; and the Hessian's condition number
+// value of its equalities), a bias the frozen intervals carry down; and the Hessian's condition
 // grows like |A|^2 / eps, which is where qpmad breaks down ("Non-negative step lengths expected",
-// the ill-conditioning of its FAQ, or a falsely infeasible QP). Measured against hqp::solve on
-// 4,000 random stacks (4 to 30 variables, 1 to 4 levels): eps = 1e-10 fails 3 and differs by more
-// than 1e-6 on 7 (the bias: it scales with eps); 1e-11 fails 23, 1e-12 58; 1e-9 differs on 31.
+// the ill-conditioning its README's FAQ points to, or a falsely infeasible QP). Failed / differing
+// by more than 1e-6 in x, of 4,808: eps = 1e-9: 7 / 75; 1e-10: 16 / 43; 1e-11: 48 / 29;
+// 1e-12: 121 / 23. The differences scale with eps: they are the bias, not a wrong active set.
 constexpr double kSlackRegularisation = 1e-10;
-// A frozen row's interval is widened to the value the row reached plus this margin. A QP's
-// solution may violate each of its constraints by qpmad's feasibility tolerance (1e-12,
-// absolute), so the frozen rows of a lower level must leave that much room or its QP can be
-// infeasible: 1e-12 failed 7 of 400 random stacks, 1e-10 (hqp::solve's own tolerance) none.
+// A frozen row's interval is widened to the value the row reached plus a margin: this times the
+// rounding scale of the value (sum |a_ij x_j|, at least 1). A QP's solution may violate each of
+// its constraints by qpmad's feasibility tolerance (1e-12, absolute) and by rounding, so the frozen
+// rows must leave a lower level that much room, or their many nearly dependent active rows make
+// its QP falsely infeasible. Failed / differing: a scaled 1e-12: 121 / 18; an absolute 1e-10:
+// 61 / 19; a scaled 1e-10: 16 / 43; a scaled 1e-9: 15 / 127.
 constexpr double kFreezeMargin = 1e-10;
 constexpr int kMaxQpIterations = 1000;  // per QP; the QPs here take tens
 
@@ -52,10 +60,12 @@ int count_inequalities(const hqp::Level& level) {
   return count;
 }
 
-/// [lb, ub] widened to include `value`, the row's value at the optimum of its level: the row's
-/// slack is frozen (docs/hqp.md: the optimal slacks are unique, so a lower level cannot move it).
-std::pair<double, double> widened(double lb, double ub, double value) {
-  return {value < lb ? value - kFreezeMargin : lb, value > ub ? value + kFreezeMargin : ub};
+/// [lb, ub] widened to include `value`, the row's value at the optimum of its level, whose
+/// rounding is of the order of `scale`: the row's slack is frozen (docs/hqp.md: the optimal slacks
+/// are unique, so a lower level cannot move it).
+std::pair<double, double> widened(double lb, double ub, double value, double scale) {
+  const double margin = kFreezeMargin * std::max(1.0, scale);
+  return {value < lb ? value - margin : lb, value > ub ? value + margin : ub};
 }
 
 /// The rows of the finished levels with their widened intervals.
@@ -81,13 +91,14 @@ struct FrozenRows {
     const Eigen::Index n = x.size();
     for (int i = 0; i < level.general_rows(); ++i, ++rows) {
       A.row(rows).head(n) = level.A.row(i);
-      std::tie(lb[rows], ub[rows]) = widened(level.lb[i], level.ub[i], level.A.row(i).dot(x));
+      std::tie(lb[rows], ub[rows]) = widened(level.lb[i], level.ub[i], level.A.row(i).dot(x),
+                                             level.A.row(i).cwiseAbs().dot(x.cwiseAbs()));
     }
     // Several bound rows on one variable must all hold: intersecting them is exact, and the
     // intersection is not empty (it holds x).
     for (int k = 0; k < level.bound_rows(); ++k) {
       const int j = level.bound_variable[k];
-      const auto [lower, upper] = widened(level.bound_lb[k], level.bound_ub[k], x[j]);
+      const auto [lower, upper] = widened(level.bound_lb[k], level.bound_ub[k], x[j], std::abs(x[j]));
       x_lb[j] = std::max(x_lb[j], lower);
       x_ub[j] = std::min(x_ub[j], upper);
       has_bounds = true;
@@ -223,9 +234,18 @@ void set_last_level(const hqp::Stack& stack, const FrozenRows& frozen, LevelQp& 
 // LexLS: one LexLSI problem.
 
 // LexLSI counts factorizations, one per active-set step (every step refactors from scratch); its
-// default limit, 200, is too few for the larger random stacks (30 variables, 4 levels of up to 60
-// rows).
+// default limit, 200, is too few for the larger stacks (30 variables, 5 levels of up to 90 rows).
 constexpr LexLS::Index kMaxFactorizations = 2000;
+// LexLSI's defaults are 1e-13 and 1e-12; both are raised to hqp::solve's own tolerance, with
+// which LexLSI matches hqp::solve to 5e-10 on all 4,808 stacks (see the qpmad values above).
+//  * tol_feasibility: a step component below it does not make a row block. At 1e-13, rounding in
+//    the steps of degenerate stacks (rows whose bound holds exactly at the optimum) makes
+//    zero-length blocking steps, and LexLSI cycles until its factorization limit (20 of the 808
+//    generated stacks; its cycling handling, which relaxes the bound that re-enters, leaves 5).
+//  * tol_correct_sign_lambda: a multiplier above it at one level holds its row for every lower
+//    level. At 1e-12, a rounding-level multiplier holds a row that should be free, and a lower
+//    level ends above its optimum (1 of 4,808, by 0.07 in x).
+constexpr double kLexlsTolerance = 1e-10;
 
 /// The objectives of one stack for LexLSI: its non-empty levels, then x = x_ref. A first level of
 /// bound rows only, on distinct variables, is LexLS's SIMPLE_BOUNDS_OBJECTIVE (LexLS fixes active
@@ -346,10 +366,13 @@ struct LexlsSolver::Impl {
         data(static_cast<std::size_t>(max_levels + 1), Eigen::MatrixXd(std::max(max_rows, max_n), max_n + 2)),
         bound_variables(static_cast<std::size_t>(max_rows)) {
     // Defaults otherwise: no regularisation (it would perturb every level; the last level makes
-    // x unique), no cycling handling (it relaxes bounds by 1e-8 when it detects cycling), the
-    // tolerances for data of order one.
+    // x unique); no cycling handling (not needed with the tolerances above, and it moves bounds by
+    // 1e-8); the largest wrong-sign multiplier leaves first (deactivate_first_wrong_sign, the
+    // alternative, corrupts memory on some of the generated stacks).
     LexLS::ParametersLexLSI parameters;
     parameters.max_number_of_factorizations = kMaxFactorizations;
+    parameters.tol_feasibility = kLexlsTolerance;
+    parameters.tol_correct_sign_lambda = kLexlsTolerance;
     lexlsi.setParameters(parameters);
     shape.rows.reserve(static_cast<std::size_t>(max_levels + 1));
     shape.types.reserve(static_cast<std::size_t>(max_levels + 1));
@@ -401,8 +424,7 @@ struct LexlsSolver::Impl {
     try {
       prepare();
       for (std::size_t k = 0; k < shape.rows.size(); ++k) set_objective(stack, k);
-      const LexLS::TerminationStatus status = lexlsi.solve();
-      if (status != LexLS::PROBLEM_SOLVED && status != LexLS::PROBLEM_SOLVED_CYCLING_HANDLING) return false;
+      if (lexlsi.solve() != LexLS::PROBLEM_SOLVED) return false;  // else the factorization limit
     } catch (const std::exception&) {  // LexLS::Exception: bad data or sizes
       return false;
     }
