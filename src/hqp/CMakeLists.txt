@@ -5,7 +5,7 @@ apple_add_library(hqp
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 apple_add_test(hqp_solver_test SOURCES test/solver_test.cpp DEPS apple::hqp apple::testing)
-apple_add_test(hqp_solver_scaling_test SOURCES test/solver_scaling_test.cpp DEPS apple::hqp)
+apple_add_test(hqp_solver_scaling_test SOURCES test/solver_scaling_test.cpp DEPS apple::hqp apple::testing)
 apple_add_test(hqp_reference_test SOURCES test/reference_test.cpp DEPS apple::hqp)
 apple_add_test(hqp_stack_io_test SOURCES test/stack_io_test.cpp DEPS apple::hqp apple::testing)
 

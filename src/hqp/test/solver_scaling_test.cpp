@@ -8,11 +8,10 @@
 #include <random>
 
 #include "apple/hqp/solver.hpp"
+#include "apple/testing/random_stacks.hpp"
 
 namespace apple::hqp {
 namespace {
-
-constexpr int kN = 7;
 
 Eigen::RowVectorXd row(std::initializer_list<double> values) {
   Eigen::RowVectorXd a(static_cast<Eigen::Index>(values.size()));
@@ -23,43 +22,11 @@ Eigen::RowVectorXd row(std::initializer_list<double> values) {
 
 /// Solves `stack` cold in a workspace of its own size; fails the test unless it is solved.
 HqpResult solve_cold(const Stack& stack) {
-  int rows = 1;
-  for (const Level& level : stack.levels) rows = std::max(rows, level.rows());
-  HqpWorkspace workspace(std::max(stack.n, 1), rows, std::max<int>(1, static_cast<int>(stack.levels.size())));
+  const apple::testing::StackShape shape = apple::testing::shape_of(stack);
+  HqpWorkspace workspace(std::max(shape.n, 1), std::max(shape.rows_per_level, 1), std::max(shape.levels, 1));
   const HqpResult& result = solve(stack, workspace, {.warm_start = false});
   EXPECT_EQ(result.status, HqpStatus::kSolved) << to_string(result.bad.reason);
   return result;
-}
-
-/// A feasible stack over kN variables: joint-limit-like bounds and 4 inequalities on level 0,
-/// 3 equalities on level 1, 2 on level 2, all met by one random point.
-Stack feasible_stack(std::mt19937& rng) {
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  Eigen::VectorXd x_star(kN);
-  for (int j = 0; j < kN; ++j) x_star[j] = 0.5 * unit(rng);
-  auto random_row = [&] {
-    Eigen::RowVectorXd a(kN);
-    for (int j = 0; j < kN; ++j) a[j] = unit(rng);
-    return a;
-  };
-  Stack stack;
-  stack.n = kN;
-  stack.levels.resize(3);
-  for (int j = 0; j < kN; ++j) stack.levels[0].add_bound(j, -1.0, 1.0);
-  for (int i = 0; i < 4; ++i) {
-    const Eigen::RowVectorXd a = random_row();
-    const double value = a.dot(x_star);
-    stack.levels[0].add_row(a, value - 0.1 * std::abs(unit(rng)), i % 2 == 0 ? kInf : value + 0.2);
-  }
-  for (int i = 0; i < 3; ++i) {
-    const Eigen::RowVectorXd a = random_row();
-    stack.levels[1].add_row(a, a.dot(x_star), a.dot(x_star));
-  }
-  for (int i = 0; i < 2; ++i) {
-    const Eigen::RowVectorXd a = random_row();
-    stack.levels[2].add_row(a, a.dot(x_star), a.dot(x_star));
-  }
-  return stack;
 }
 
 /// Multiplies general row i of `level` and its bounds by `factor`.
@@ -127,9 +94,10 @@ TEST(HqpScaling, ABoundNoRepresentableXCanViolateIsNoBound) {
 TEST(HqpScaling, AnyRowOfAFeasibleStackScaledBy10ToTheKGivesTheSameX) {
   std::mt19937 rng(2024);
   for (int trial = 0; trial < 40; ++trial) {
-    const Stack stack = feasible_stack(rng);
+    const auto seed = 2024U + static_cast<std::uint32_t>(trial);
+    const Stack stack = apple::testing::make_random_stack(apple::testing::StackFamily::kFeasible, 7, seed);
     const HqpResult unscaled = solve_cold(stack);
-    const int level = std::uniform_int_distribution<int>(0, 2)(rng);
+    const int level = std::uniform_int_distribution<int>(0, static_cast<int>(stack.levels.size()) - 1)(rng);
     const int i = std::uniform_int_distribution<int>(0, stack.levels[level].general_rows() - 1)(rng);
     for (int k = -150; k <= 150; k += 15) {
       Stack scaled = stack;
