@@ -16,6 +16,11 @@ using Impl = HqpWorkspace::Impl;
 constexpr double kDependentFraction = 1e-8;
 // Pivots of a least-squares matrix below this fraction of the largest one are rank deficiency.
 constexpr double kRankFraction = 1e-9;
+// A row violated by more than this many tolerances at the end of its level is frozen at its
+// value; one violated by less is held as a releasable inequality (freeze_level).
+constexpr double kFrozenViolation = 1e4;
+// A downdated squared column norm below this fraction of its last exact value is recomputed.
+constexpr double kRecomputeFraction = 1.5e-8;
 
 bool is_equality(const Impl& w, int r) { return w.lo[r] == w.hi[r]; }
 
@@ -101,6 +106,8 @@ class Cascade {
   }
 
   void rotate_q(int i, int j, double c, double s);
+  void forget_projections();
+  void project_objective_row(int r, double* out);
   bool add_to_working_set(int r, Role new_role);
   void remove_from_working_set(int j);
   int collect_objective(int p);
@@ -141,6 +148,37 @@ void Cascade<kStride>::rotate_q(int i, int j, double c, double s) {
   }
 }
 
+/// Drops every kept projection (Q was reset, or a new level starts).
+template <int kStride>
+void Cascade<kStride>::forget_projections() {
+  for (int i = 0; i < w.projected_count; ++i) w.projection_slot[static_cast<std::size_t>(w.projected[static_cast<std::size_t>(i)])] = -1;
+  w.projected_count = 0;
+}
+
+/// out = Q^T a_r for an objective row r of the current level, from its kept projection; a row
+/// seen for the first time is projected and kept. Kept rows that left the objective are dropped.
+template <int kStride>
+void Cascade<kStride>::project_objective_row(int r, double* out) {
+  int slot = w.projection_slot[static_cast<std::size_t>(r)];
+  if (slot < 0) {
+    // Reuse the column of a row no longer in the objective, else take a new one.
+    slot = w.projected_count;
+    for (int i = 0; i < w.projected_count; ++i) {
+      const int other = w.projected[static_cast<std::size_t>(i)];
+      if (w.role[static_cast<std::size_t>(other)] != Role::kObjective) {
+        w.projection_slot[static_cast<std::size_t>(other)] = -1;
+        slot = i;
+        break;
+      }
+    }
+    if (slot == w.projected_count) ++w.projected_count;
+    w.projected[static_cast<std::size_t>(slot)] = r;
+    w.projection_slot[static_cast<std::size_t>(r)] = slot;
+    project(r, w.projection.data() + static_cast<Eigen::Index>(slot) * len());
+  }
+  VectorMap(out, len()) = VectorMap(w.projection.data() + static_cast<Eigen::Index>(slot) * len(), len());
+}
+
 /// Adds flat row r to W with `new_role` if it is independent of W; returns whether it was added.
 /// One Householder reflection of Z's columns turns the row's nullspace part into a multiple of
 /// Q(:, k), which becomes part of W's range: R gains the column (Q^T a)(0:k+1).
@@ -169,6 +207,13 @@ bool Cascade<kStride>::add_to_working_set(int r, Role new_role) {
     t *= tau;
     VectorMap(q_col(k), len()) -= t;
     for (int i = k + 1; i < w.n; ++i) VectorMap(q_col(i), len()) -= u[i] * t;
+    // The kept projections p = Q^T a become H p: coordinates k..n-1 change.
+    u[k] = 1.0;
+    const auto v = w.u.segment(k, w.n - k);
+    for (int i = 0; i < w.projected_count; ++i) {
+      Eigen::Map<Eigen::VectorXd> p(w.projection.data() + static_cast<Eigen::Index>(i) * len() + k, w.n - k);
+      p -= (tau * v.dot(p)) * v;
+    }
     u[k] = beta;
   }
   for (int i = 0; i <= k; ++i) r_at(w, i, k) = u[i];
@@ -203,6 +248,19 @@ void Cascade<kStride>::remove_from_working_set(int j) {
       r_at(w, i + 1, cc) = -s * a + c * b;
     }
     rotate_q(i, i + 1, c, s);
+    w.rotation_c[static_cast<std::size_t>(i)] = c;
+    w.rotation_s[static_cast<std::size_t>(i)] = s;
+  }
+  // The kept projections p = Q^T a rotate with Q's columns.
+  for (int t = 0; t < w.projected_count; ++t) {
+    double* p = w.projection.data() + static_cast<Eigen::Index>(t) * len();
+    for (int i = j; i + 1 < w.k; ++i) {
+      const double c = w.rotation_c[static_cast<std::size_t>(i)];
+      const double s = w.rotation_s[static_cast<std::size_t>(i)];
+      const double a = p[i];
+      p[i] = c * a + s * p[i + 1];
+      p[i + 1] = -s * a + c * p[i + 1];
+    }
   }
   --w.k;
 }
@@ -231,14 +289,27 @@ void Cascade<kStride>::least_squares(int ns, double floor) {
   double* v = w.work.data();
   int* pivot = w.perm.data();
   VectorMap norm2 = vec(w.u);
+  VectorMap exact_norm2 = vec(w.column_norm2);
   VectorMap t = vec(w.g);
   const int steps = std::min(ns, w.n - w.k);
   double first = 0.0;
   int rank = 0;
-  for (int j = 0; j < steps; ++j) {
-    // Squared norms of M's columns over rows j..ns-1; pivoted and range coordinates are zero.
+  // Squared norms of M's columns over rows j..ns-1 (pivoted and range coordinates are zero):
+  // computed at the start, then downdated by each step's pivot row, and computed again once
+  // cancellation may have cost more than half of their digits (as LAPACK's xGEQP3 does).
+  auto compute_norms = [&](int j) {
     norm2 = col(j).cwiseAbs2();
     for (int i = j + 1; i < ns; ++i) norm2 += col(i).cwiseAbs2();
+    exact_norm2 = norm2;
+  };
+  compute_norms(0);
+  for (int j = 0; j < steps; ++j) {
+    if (j > 0) {
+      norm2 -= col(j - 1).cwiseAbs2();
+      norm2[pivot[j - 1]] = 0.0;
+      exact_norm2[pivot[j - 1]] = 0.0;
+      if ((norm2.array() < kRecomputeFraction * exact_norm2.array()).any()) compute_norms(j);
+    }
     int best = 0;
     const double best_norm2 = norm2.maxCoeff(&best);
     if (j == 0) first = best_norm2;
@@ -303,7 +374,7 @@ void Cascade<kStride>::compute_step(int p, bool regularisation) {
       const double weight = w.weight[r];
       scale = std::max(scale, weight * w.row_norm[r]);
       double* m = w.M.data() + static_cast<Eigen::Index>(s) * len();
-      project(r, m);
+      project_objective_row(r, m);
       std::fill(m, m + w.k, 0.0);
       VectorMap(m, len()) *= weight;
       w.rho[s] = weight * (target_of(w, r) - w.value[r]);
@@ -363,31 +434,30 @@ void Cascade<kStride>::take_step(double alpha, int end_row) {
   Eigen::Map<Eigen::VectorXd>(w.value.data(), end_row) += alpha * Eigen::Map<const Eigen::VectorXd>(w.slope.data(), end_row);
 }
 
-/// Drops (or moves to its other bound) the objective inequality whose residual has the wrong
-/// sign the most. Returns whether the objective changed.
+/// At the least-squares minimiser of the objective rows: drops every objective inequality now
+/// inside its bounds, and moves to its other bound every one past it, so the objective is again
+/// the level's violated rows (its rows met exactly stay). Returns whether the objective changed.
+/// All at once, not the worst one: the level's true objective near x counts only the rows it
+/// violates, so the next step is a descent step for it either way, and one step replaces a run
+/// of single fixes.
 template <int kStride>
 bool Cascade<kStride>::fix_objective_signs(int p, double tolerance) {
-  int worst = -1;
-  double worst_amount = tolerance;
+  bool changed = false;
   for (int r = w.row_offset[p]; r < w.row_offset[p + 1]; ++r) {
     if (w.role[r] != Role::kObjective || is_equality(w, r)) continue;
     const double v = w.value[r];
     const double amount = w.side[r] == kUpper ? w.hi[r] - v : v - w.lo[r];
-    if (amount > worst_amount) {
-      worst_amount = amount;
-      worst = r;
+    if (amount <= tolerance) continue;
+    changed = true;
+    if (w.side[r] == kUpper && v < w.lo[r] - tolerance) {
+      w.side[r] = kLower;
+    } else if (w.side[r] == kLower && v > w.hi[r] + tolerance) {
+      w.side[r] = kUpper;
+    } else {
+      w.role[r] = Role::kInactive;
     }
   }
-  if (worst < 0) return false;
-  const double v = w.value[worst];
-  if (w.side[worst] == kUpper && v < w.lo[worst] - tolerance) {
-    w.side[worst] = kLower;
-  } else if (w.side[worst] == kLower && v > w.hi[worst] + tolerance) {
-    w.side[worst] = kUpper;
-  } else {
-    w.role[worst] = Role::kInactive;
-  }
-  return true;
+  return changed;
 }
 
 /// Releases the active constraint of W whose multiplier for the current objective has the wrong
@@ -456,6 +526,7 @@ void Cascade<kStride>::rebuild_working_set() {
     if (w.role[r] == Role::kActive) w.releasable[static_cast<std::size_t>(releasable++)] = r;
   }
   q_matrix().setIdentity();
+  forget_projections();
   w.k = 0;
   w.active_in_w = 0;
   for (int r = 0; r < w.total_rows; ++r) {
@@ -469,24 +540,28 @@ void Cascade<kStride>::rebuild_working_set() {
   }
 }
 
-/// After level p: its violated rows and equalities are frozen at their values (eq. 4); its rows
-/// met exactly at a bound become active inequalities for the levels below. A frozen row that
-/// depends on W while W holds active inequalities sets rebuild_pending (release_constraint).
+/// After level p: its equalities and clearly violated rows are frozen at their values (eq. 4);
+/// its other objective rows, met at a bound or violated by little more than the tolerance, become
+/// active inequalities held at their values for the levels below. The level's optimal violation
+/// vector is unique, so holding a violated row one-sided (releasable) instead is exact too, but
+/// costs degenerate pivots; held as an equality, a row met at its bound that ended 1e-10 outside
+/// it in floating point could keep a lower level from its optimum. A frozen row that depends on
+/// W while W holds active inequalities sets rebuild_pending (release_constraint).
 template <int kStride>
 void Cascade<kStride>::freeze_level(int p, double tolerance) {
   const bool has_active = w.active_in_w > 0;
   for (int r = w.row_offset[p]; r < w.row_offset[p + 1]; ++r) {
     w.warm_side[static_cast<std::size_t>(r)] = 0;
     if (w.role[r] != Role::kObjective) continue;
-    if (is_equality(w, r) || std::abs(w.value[r] - bound_of(w, r)) > tolerance) {
-      // A violated row: the next solve starts it in the objective (rows met at a bound are found
-      // by the ratio test or seeded into W instead).
-      if (!is_equality(w, r)) w.warm_side[static_cast<std::size_t>(r)] = static_cast<std::uint8_t>(1 + w.side[r]);
-      if (!add_to_working_set(r, Role::kFrozen)) {
-        // Held by W; if W holds active inequalities it may be held only through them.
-        w.role[r] = Role::kImplied;
-        w.rebuild_pending = w.rebuild_pending || has_active;
-      }
+    const double violation = std::abs(w.value[r] - bound_of(w, r));
+    // A violated row: the next solve starts it in the objective (rows met at a bound are found
+    // by the ratio test or seeded into W instead).
+    if (!is_equality(w, r) && violation > tolerance) w.warm_side[static_cast<std::size_t>(r)] = static_cast<std::uint8_t>(1 + w.side[r]);
+    if (!is_equality(w, r) && violation <= kFrozenViolation * tolerance) continue;
+    if (!add_to_working_set(r, Role::kFrozen)) {
+      // Held by W; if W holds active inequalities it may be held only through them.
+      w.role[r] = Role::kImplied;
+      w.rebuild_pending = w.rebuild_pending || has_active;
     }
   }
   for (int r = w.row_offset[p]; r < w.row_offset[p + 1]; ++r) {
@@ -572,7 +647,8 @@ void Cascade<kStride>::write_result(double tolerance) {
       sum += violation * violation;
       // Active means "holds with equality": frozen rows, and rows at a bound within tolerance.
       RowState state = RowState::kInactive;
-      if (w.role[r] == Role::kFrozen || w.role[r] == Role::kImplied || is_equality(w, r)) {
+      if (w.role[r] == Role::kFrozen || w.role[r] == Role::kImplied || is_equality(w, r) ||
+          distance_to_bounds(w, r, v) > tolerance) {
         state = RowState::kFixed;
       } else if (std::abs(v - w.hi[r]) <= tolerance) {
         state = RowState::kAtUpper;
@@ -600,6 +676,7 @@ HqpStatus Cascade<kStride>::run(bool warm, const SolveOptions& options) {
   const double tolerance = options.tolerance;
   vec(w.x) = warm ? vec(w.warm_x) : vec(w.x_ref);
   q_matrix().setIdentity();
+  forget_projections();
   w.k = 0;
   w.active_in_w = 0;
   w.rebuild_pending = false;
@@ -607,6 +684,7 @@ HqpStatus Cascade<kStride>::run(bool warm, const SolveOptions& options) {
   // Levels 0 .. P-1, then the regularisation level P: min |x - x_ref| over all lexicographic optima.
   for (int p = 0; p <= w.levels; ++p) {
     const bool regularisation = p == w.levels;
+    forget_projections();
     const int objective_rows = regularisation ? 0 : start_level(p, warm, tolerance);
     if (warm) seed_working_set(p, tolerance);
     // Nothing to do: a level with no row outside its bounds has a zero gradient (no step, no
@@ -683,12 +761,18 @@ HqpWorkspace::Impl::Impl(int max_variables, int max_rows_per_level, int max_leve
       Q(Eigen::MatrixXd::Identity(stride, stride)),
       R(max_variables, max_variables),
       w_row(static_cast<std::size_t>(max_variables)),
+      projection(stride, max_rows_per_level),
+      projected(static_cast<std::size_t>(max_rows_per_level)),
+      projection_slot(static_cast<std::size_t>(max_total), -1),
+      rotation_c(static_cast<std::size_t>(max_variables)),
+      rotation_s(static_cast<std::size_t>(max_variables)),
       x(Eigen::VectorXd::Zero(stride)),
       d(Eigen::VectorXd::Zero(stride)),
       u(Eigen::VectorXd::Zero(stride)),
       g(Eigen::VectorXd::Zero(stride)),
       z(Eigen::VectorXd::Zero(stride)),
       x_ref(Eigen::VectorXd::Zero(stride)),
+      column_norm2(Eigen::VectorXd::Zero(stride)),
       work(std::max(stride, max_rows_per_level)),
       M(stride, max_rows_per_level),
       rho(max_rows_per_level),

@@ -108,8 +108,17 @@ struct HqpWorkspace::Impl {
   // frozen rows first before any active inequality leaves it.
   bool rebuild_pending = false;
 
+  // Q^T a_r of the current level's objective rows, kept up to date through every change of Q, so
+  // that a least-squares step costs O(n) per objective row instead of a fresh O(n^2) projection.
+  Eigen::MatrixXd projection;               // (stride x max_rows) column i: row projected[i]
+  std::vector<int> projected;               // (max_rows) the rows whose projection is kept, any order
+  int projected_count = 0;
+  std::vector<int> projection_slot;         // (max_total) column of `projection` of each row, -1: none
+  std::vector<double> rotation_c, rotation_s;  // (max_n) the Givens rotations of one removal from W
+
   // Scratch, (stride) and zero beyond n unless noted.
   Eigen::VectorXd x, d, u, g, z, x_ref;
+  Eigen::VectorXd column_norm2;                        // least_squares: exact column norms
   Eigen::VectorXd work;                                // (max(stride, max_rows)) any content
   Eigen::MatrixXd M;                                   // (stride x max_rows) least-squares matrix, transposed
   Eigen::VectorXd rho;                                 // (max_rows) least-squares right side
