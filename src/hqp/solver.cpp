@@ -112,6 +112,8 @@ class Cascade {
   void remove_from_working_set(int j);
   int collect_objective(int p);
   void least_squares(int ns, double floor);
+  template <int kLength>
+  void householder_least_squares(int ns, double floor, int offset, int length);
   void compute_step(int p, bool regularisation);
   Block ratio_test(int end_row, double tolerance);
   void take_step(double alpha, int end_row);
@@ -120,7 +122,7 @@ class Cascade {
   void rebuild_working_set();
   void freeze_level(int p, double tolerance);
   int start_level(int p, bool warm, double tolerance);
-  void seed_working_set(int p, double tolerance);
+  int seed_working_set(int p, double tolerance);
   void write_result(double tolerance);
   double stable_violation_norm(int p);
 
@@ -278,19 +280,34 @@ int Cascade<kStride>::collect_objective(int p) {
 /// Basic least-squares solution z of min |M z - rho| by Householder QR with column pivoting, for
 /// M = A_O Z (ns x (n-k)). M is held transposed in w.M: column s is Q^T a of objective row s with
 /// its range part zeroed, so a column of M is a coordinate of these vectors and every operation
-/// is on whole stride-length columns. Pivots below kRankFraction of the first one, or below
-/// `floor` (the size of a numerically zero column), end the factorization. z (w.z) is in the
-/// coordinates of Q and zero outside the pivoted nullspace coordinates; w.M and w.rho are
-/// overwritten.
+/// is on whole columns. Pivots below kRankFraction of the first one, or below `floor` (the size of
+/// a numerically zero column), end the factorization. z (w.z) is in the coordinates of Q and zero
+/// outside the pivoted nullspace coordinates; w.M and w.rho are overwritten.
 template <int kStride>
 void Cascade<kStride>::least_squares(int ns, double floor) {
-  auto col = [this](int s) { return VectorMap(w.M.data() + static_cast<Eigen::Index>(s) * len(), len()); };
+  // Short strides run on whole fixed-length columns (unrolled); longer ones only on the nullspace
+  // coordinates k..n-1, the only nonzero ones, which pays once the stride is 32 or more.
+  if constexpr (kStride != Eigen::Dynamic && kStride < 32) {
+    householder_least_squares<kStride>(ns, floor, 0, kStride);
+  } else {
+    householder_least_squares<Eigen::Dynamic>(ns, floor, w.k, w.n - w.k);
+  }
+}
+
+/// least_squares on the coordinates [offset, offset + length) of M's columns, which hold every
+/// nonzero one; kLength is `length` if known at compile time, else Eigen::Dynamic.
+template <int kStride>
+template <int kLength>
+void Cascade<kStride>::householder_least_squares(int ns, double floor, int offset, int length) {
+  static constexpr int kSegmentAlignment = kLength == Eigen::Dynamic ? Eigen::Unaligned : kAlignment;
+  using Segment = Eigen::Map<Eigen::Matrix<double, kLength, 1>, kSegmentAlignment>;
+  auto col = [&](int s) { return Segment(w.M.data() + static_cast<Eigen::Index>(s) * len() + offset, length); };
   double* rho = w.rho.data();
   double* v = w.work.data();
-  int* pivot = w.perm.data();
-  VectorMap norm2 = vec(w.u);
-  VectorMap exact_norm2 = vec(w.column_norm2);
-  VectorMap t = vec(w.g);
+  int* pivot = w.perm.data();  // relative to offset
+  Segment norm2(w.u.data(), length);
+  Segment exact_norm2(w.column_norm2.data(), length);
+  Segment t(w.g.data(), length);
   const int steps = std::min(ns, w.n - w.k);
   double first = 0.0;
   int rank = 0;
@@ -348,8 +365,8 @@ void Cascade<kStride>::least_squares(int ns, double floor) {
   z.setZero();
   for (int i = rank - 1; i >= 0; --i) {
     double s = rho[i];
-    for (int q = i + 1; q < rank; ++q) s -= col(i)[pivot[q]] * z[pivot[q]];
-    z[pivot[i]] = s / col(i)[pivot[i]];
+    for (int q = i + 1; q < rank; ++q) s -= col(i)[pivot[q]] * z[offset + pivot[q]];
+    z[offset + pivot[i]] = s / col(i)[pivot[i]];
   }
 }
 
@@ -598,22 +615,80 @@ int Cascade<kStride>::start_level(int p, bool warm, double tolerance) {
 }
 
 /// Warm start: the rows of higher levels that entered W at level p in the last solve re-enter it
-/// now, if they are at that bound (the solve starts from the last solution, so they are when the
-/// stack has not changed much). A wrong guess is released by its multiplier like any other.
+/// now, at their nearer bound. From one control tick to the next they are near it but rarely on it
+/// (the bounds move with the robot), so x first moves onto them: the least-norm step d in W's range
+/// with W d = 0 for the rows held before and a d = bound - a x for the seeded ones. If d would take
+/// a row of a higher level out of its bounds, only the rows already at their bound are kept (the
+/// others are found again by the ratio test). A wrong guess is released by its multiplier like any
+/// other constraint. Returns how many of level p's rows the step put into the objective.
 template <int kStride>
-void Cascade<kStride>::seed_working_set(int p, double tolerance) {
+int Cascade<kStride>::seed_working_set(int p, double tolerance) {
+  const int held = w.k;
   for (int r = 0; r < w.row_offset[p]; ++r) {
     if (w.warm_active_level[static_cast<std::size_t>(r)] != p || w.role[r] != Role::kInactive) continue;
     const double v = w.value[r];
-    if (std::abs(v - w.hi[r]) <= tolerance) {
-      w.side[r] = kUpper;
-    } else if (std::abs(v - w.lo[r]) <= tolerance) {
-      w.side[r] = kLower;
-    } else {
-      continue;
-    }
+    const double to_upper = w.hi[r] - v;
+    const double to_lower = v - w.lo[r];
+    if (!std::isfinite(std::min(to_upper, to_lower))) continue;
+    w.side[r] = to_upper <= to_lower ? kUpper : kLower;
     (void)add_to_working_set(r, Role::kActive);
   }
+  if (w.k == held) return 0;
+  // R^T y = e, forward; d = Q(:, 0:k) y.
+  VectorMap y = vec(w.z);
+  y.setZero();
+  bool moves = false;
+  for (int j = held; j < w.k; ++j) {
+    const int r = w.w_row[static_cast<std::size_t>(j)];
+    double e = bound_of(w, r) - w.value[r];
+    moves = moves || e != 0.0;
+    for (int i = held; i < j; ++i) e -= r_at(w, i, j) * y[i];
+    y[j] = e / r_at(w, j, j);
+  }
+  if (!moves) return 0;
+  vec(w.d).noalias() = q_matrix().lazyProduct(y);
+  const int end_row = w.row_offset[static_cast<std::size_t>(p) + (p == w.levels ? 0 : 1)];
+  bool feasible = true;
+  for (int r = 0; r < end_row; ++r) {
+    if (!moves_with_step(w.role[r])) {
+      w.slope[r] = 0.0;
+      continue;
+    }
+    const double s = row_dot(r, w.d);
+    w.slope[r] = s;
+    const double moved = w.value[r] + s;
+    if (r < w.row_offset[p] && (moved > w.hi[r] + tolerance || moved < w.lo[r] - tolerance)) feasible = false;
+  }
+  if (!feasible) {
+    // Removing W's last columns needs no rotation. The rows already at their bound re-enter.
+    while (w.k > held) remove_from_working_set(w.k - 1);
+    for (int r = 0; r < w.row_offset[p]; ++r) {
+      if (w.warm_active_level[static_cast<std::size_t>(r)] != p || w.role[r] != Role::kInactive) continue;
+      if (std::abs(w.value[r] - bound_of(w, r)) <= tolerance) (void)add_to_working_set(r, Role::kActive);
+    }
+    return 0;
+  }
+  take_step(1.0, end_row);
+  for (int j = held; j < w.k; ++j) {
+    const int r = w.w_row[static_cast<std::size_t>(j)];
+    w.value[r] = bound_of(w, r);
+  }
+  if (p == w.levels) return 0;
+  // The step moved level p's rows: those it took outside their bounds join the objective.
+  int joined = 0;
+  for (int r = w.row_offset[p]; r < w.row_offset[p + 1]; ++r) {
+    if (w.role[r] != Role::kInactive) continue;
+    if (w.value[r] > w.hi[r] + tolerance) {
+      w.role[r] = Role::kObjective;
+      w.side[r] = kUpper;
+      ++joined;
+    } else if (w.value[r] < w.lo[r] - tolerance) {
+      w.role[r] = Role::kObjective;
+      w.side[r] = kLower;
+      ++joined;
+    }
+  }
+  return joined;
 }
 
 /// The 2-norm of solver level p's weighted violations at x, for when the plain sum of squares
@@ -685,8 +760,8 @@ HqpStatus Cascade<kStride>::run(bool warm, const SolveOptions& options) {
   for (int p = 0; p <= w.levels; ++p) {
     const bool regularisation = p == w.levels;
     forget_projections();
-    const int objective_rows = regularisation ? 0 : start_level(p, warm, tolerance);
-    if (warm) seed_working_set(p, tolerance);
+    int objective_rows = regularisation ? 0 : start_level(p, warm, tolerance);
+    if (warm) objective_rows += seed_working_set(p, tolerance);
     // Nothing to do: a level with no row outside its bounds has a zero gradient (no step, no
     // multiplier to test, nothing to freeze); the regularisation has no freedom left when W has
     // no nullspace and nothing releasable.
