@@ -159,8 +159,14 @@ void Cascade<kStride>::forget_projections() {
 
 /// out = Q^T a_r for an objective row r of the current level, from its kept projection; a row
 /// seen for the first time is projected and kept. Kept rows that left the objective are dropped.
+/// The shortest stride projects afresh.
 template <int kStride>
 void Cascade<kStride>::project_objective_row(int r, double* out) {
+  if constexpr (kStride == kFixedStrides[0]) {
+    // An 8 x 8 product is cheaper than keeping it.
+    project(r, out);
+    return;
+  }
   int slot = w.projection_slot[static_cast<std::size_t>(r)];
   if (slot < 0) {
     // Reuse the column of a row no longer in the objective, else take a new one.
