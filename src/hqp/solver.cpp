@@ -757,7 +757,6 @@ HqpStatus Cascade<kStride>::run(bool warm, const SolveOptions& options) {
   const double tolerance = options.tolerance;
   vec(w.x) = warm ? vec(w.warm_x) : vec(w.x_ref);
   q_matrix().setIdentity();
-  forget_projections();
   w.k = 0;
   w.active_in_w = 0;
   w.rebuild_pending = false;
@@ -765,7 +764,7 @@ HqpStatus Cascade<kStride>::run(bool warm, const SolveOptions& options) {
   // Levels 0 .. P-1, then the regularisation level P: min |x - x_ref| over all lexicographic optima.
   for (int p = 0; p <= w.levels; ++p) {
     const bool regularisation = p == w.levels;
-    forget_projections();
+    forget_projections();  // (also those a previous solve left)
     int objective_rows = regularisation ? 0 : start_level(p, warm, tolerance);
     if (warm) objective_rows += seed_working_set(p, tolerance);
     // Nothing to do: a level with no row outside its bounds has a zero gradient (no step, no
