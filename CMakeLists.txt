@@ -44,6 +44,7 @@ endif()
 set(APPLE_SOURCE_ROOT "${CMAKE_CURRENT_SOURCE_DIR}")
 
 add_subdirectory(src/core)
+add_subdirectory(src/plot)
 add_subdirectory(src/runtime)
 add_subdirectory(src/catalog)
 add_subdirectory(src/interfaces)

@@ -11,6 +11,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   liburdfdom-dev liborocos-kdl-dev
   libmujoco-dev libosmesa6-dev libegl-dev libpng-dev zlib1g-dev
+  libcairo2-dev fonts-dejavu-core
 )
 for arg in "$@"; do
   case "$arg" in

@@ -10,8 +10,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "apple/core/config.hpp"
@@ -21,6 +23,7 @@
 #include "apple/core/statistics.hpp"
 #include "apple/executive/skill_loop.hpp"
 #include "apple/hqp/stack_io.hpp"
+#include "apple/plot/line_plot.hpp"
 #include "apple/runtime/jobs.hpp"
 #include "apple/sim/image_io.hpp"
 #include "apple/sim/scenario.hpp"
@@ -63,25 +66,18 @@ nlohmann::json timing_summary(const std::vector<double>& ms) {
 
 /// Per-level violation over time as polylines on a white RGB canvas (level 0 red, 1 green, 2 blue,
 /// 3 grey), each series scaled to the largest value of all.
-void write_plot(const std::filesystem::path& path, const std::vector<double>& t, const std::vector<std::vector<double>>& series) {
-  constexpr int kW = 900, kH = 300, kMargin = 10;
-  std::vector<unsigned char> rgb(static_cast<std::size_t>(3 * kW * kH), 255);
-  double t_max = t.empty() ? 1.0 : std::max(t.back(), 1e-9), v_max = 1e-12;
-  for (const auto& s : series) for (double v : s) v_max = std::max(v_max, v);
-  const unsigned char colours[4][3] = {{220, 30, 30}, {30, 160, 30}, {30, 60, 220}, {120, 120, 120}};
-  const auto put = [&](int x, int y, const unsigned char* c) {
-    if (x < 0 || y < 0 || x >= kW || y >= kH) return;
-    for (int k = 0; k < 3; ++k) rgb[static_cast<std::size_t>(3 * (y * kW + x) + k)] = c[k];
-  };
-  for (std::size_t level = 0; level < series.size() && level < 4; ++level) {
-    for (std::size_t i = 0; i < t.size(); ++i) {
-      const int x = kMargin + static_cast<int>((kW - 2 * kMargin) * t[i] / t_max);
-      const int y = kH - kMargin - static_cast<int>((kH - 2 * kMargin) * series[level][i] / v_max);
-      put(x, y, colours[level]);
-      put(x, y + 1, colours[level]);
-    }
+/// task_errors.png: each priority level's violation over the run, as the controller solved it.
+void write_task_error_plot(const std::filesystem::path& path, const std::vector<double>& t,
+                           const std::vector<std::vector<double>>& levels) {
+  plot::LinePlot figure{.title = "Controller: violation of each priority level (0 = joint limits and distances)",
+                        .x_label = "simulated time [s]",
+                        .y_label = "violation [task units/s]"};
+  for (std::size_t level = 0; level < levels.size(); ++level) {
+    const auto& v = levels[level];
+    if (std::none_of(v.begin(), v.end(), [](double e) { return std::isfinite(e); })) continue;  // no phase had it
+    figure.series.push_back({.name = fmt::format("level {}", level), .x = t, .y = v});
   }
-  sim::write_png_rgb(path, rgb, kW, kH);
+  plot::write_line_plot_png(path, figure);
 }
 
 int run(const RunOptions& options) {
@@ -143,7 +139,10 @@ int run(const RunOptions& options) {
     if (ticks++ % 10 == 0) {
       plot_t.push_back(loop.input().now_s);
       const auto& v = skill.level_violation();
-      for (std::size_t level = 0; level < plot_levels.size(); ++level) plot_levels[level].push_back(level < v.size() ? v[level] : 0.0);
+      // A phase with fewer levels leaves a gap (NaN) in the others' lines.
+      for (std::size_t level = 0; level < plot_levels.size(); ++level) {
+        plot_levels[level].push_back(level < v.size() ? v[level] : std::numeric_limits<double>::quiet_NaN());
+      }
     }
   }
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
@@ -155,7 +154,7 @@ int run(const RunOptions& options) {
 
   const auto rgb = world.render_scene_rgb(1280, 960);
   sim::write_png_rgb(out / "scene.png", rgb, 1280, 960);
-  write_plot(out / "task_errors.png", plot_t, plot_levels);
+  write_task_error_plot(out / "task_errors.png", plot_t, plot_levels);
 
   nlohmann::json summary;
   summary["scenario"] = scenario.name;
