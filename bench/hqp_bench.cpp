@@ -14,13 +14,18 @@
 // apple::testing::make_grasp_like_stack(): a cold start with many distance rows violated at once
 // (about 20 active-set steps), the worst case. <family>_n<N>: 16 generated stacks of each family of
 // apple/testing/random_stacks.hpp with N = 8, 14, 20 and 30 variables. mpc: 8 condensed MPC stacks
-// of the truck's path tracking (60 variables, 120 bounds, 100 inequalities; make_mpc_stack).
+// of the truck's path tracking (60 variables, 120 bounds, 100 inequalities; make_mpc_stack). With
+// the peers, each family and mpc also has <name>_worst: the one stack of it on which apple does
+// worst against the faster peer (chosen by a pre-pass timing each stack alone; stderr gives the
+// count of stacks on which a peer was faster).
 
 #include <benchmark/benchmark.h>
 #include <fmt/core.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <random>
 #include <string>
@@ -173,6 +178,51 @@ std::shared_ptr<const Stacks> solved_by_peers(const std::string& name, const Sta
 }
 #endif
 
+#if APPLE_WITH_HQP_PEERS
+/// The best of `repetitions` wall-clock times of `solve()`, in s.
+template <typename Solve>
+double best_time_s(int repetitions, Solve solve) {
+  double best = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < repetitions; ++i) {
+    const auto start = std::chrono::steady_clock::now();
+    solve();
+    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  }
+  return best;
+}
+
+/// The stack of `stacks` on which apple does worst against the faster peer, by a pre-pass timing
+/// each stack alone (best of a few cold solves); stderr says on how many stacks a peer was faster.
+/// The goal is per stack ("never slower on any"), which a case's mean over its stacks hides.
+hqp::Stack worst_stack_for_apple(const std::string& name, const Stacks& stacks) {
+  constexpr int kRepetitions = 5;
+  const apple::testing::StackShape shape = largest_shape(stacks);
+  hqp::HqpWorkspace workspace(shape.n, shape.rows_per_level, shape.levels);
+  QpmadCascade qpmad(shape.n, shape.rows_per_level, shape.levels);
+  LexlsSolver lexls(shape.n, shape.rows_per_level, shape.levels);
+  Eigen::VectorXd x;
+  std::size_t worst = 0;
+  double worst_ratio = std::numeric_limits<double>::infinity();
+  int peer_faster = 0;
+  for (std::size_t i = 0; i < stacks.size(); ++i) {
+    const hqp::Stack& stack = stacks[i];
+    const double apple_s = best_time_s(kRepetitions, [&] { (void)hqp::solve(stack, workspace, {.warm_start = false}); });
+    const double qpmad_s = best_time_s(kRepetitions, [&] { (void)qpmad.solve(stack, x); });
+    const double lexls_s = best_time_s(kRepetitions, [&] { (void)lexls.solve(stack, x); });
+    const double ratio = std::min(qpmad_s, lexls_s) / apple_s;
+    if (ratio < 1.0) ++peer_faster;
+    if (ratio < worst_ratio) {
+      worst_ratio = ratio;
+      worst = i;
+    }
+  }
+  fmt::print(stderr, "bench hqp: {}: a peer faster than apple on {} of {} stacks (each alone, best of {}); "
+             "the worst, stack {}, is case {}_worst (pre-pass ratio {:.2f})\n",
+             name, peer_faster, stacks.size(), kRepetitions, worst, name, worst_ratio);
+  return stacks[worst];
+}
+#endif
+
 /// `name`_cold: apple and, when built with them, the peers, every one cold; with `warm` also
 /// `name`_warm: apple warm-started from the previous stack of the sequence (the peers are given
 /// no warm start, so their cold rows are the comparison).
@@ -184,6 +234,13 @@ void add_stack_cases(const std::string& name, std::shared_ptr<const Stacks> stac
   add_apple_case(name + "_cold", stacks, false);
   add_peer_case<QpmadCascade>(name + "_cold", "qpmad", stacks);
   add_peer_case<LexlsSolver>(name + "_cold", "lexls", stacks);
+  if (!warm && stacks->size() > 1) {
+    // The generated families and the MPC stacks: also their worst stack for apple on its own.
+    const auto worst = std::make_shared<const Stacks>(Stacks{worst_stack_for_apple(name, *stacks)});
+    add_apple_case(name + "_worst", worst, false);
+    add_peer_case<QpmadCascade>(name + "_worst", "qpmad", worst);
+    add_peer_case<LexlsSolver>(name + "_worst", "lexls", worst);
+  }
 #else
   add_apple_case(name + "_cold", stacks, false);
 #endif
