@@ -65,6 +65,7 @@ void show_text(cairo_t* cr, const std::string& text, double x, double y, double 
   cairo_show_text(cr, text.c_str());
 }
 
+/// Maps data coordinates, the range [x0, x1] x [y0, y1], onto the plot area in px (y upwards).
 class Frame {
  public:
   Frame(double x0, double x1, double y0, double y1, double width, double height)

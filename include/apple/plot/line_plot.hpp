@@ -20,7 +20,7 @@ struct LinePlot {
   std::string title{};
   std::string x_label{};  // with the unit, e.g. "time [s]"
   std::string y_label{};
-  std::vector<Series> series{};  // drawn in order, each in its own colour
+  std::vector<Series> series{};  // drawn in order, each in its own colour (7, then they repeat)
   int width_px = 1000;
   int height_px = 420;
 };
