@@ -1,0 +1,61 @@
+#pragma once
+// The CitiTruck's kinematics: a tricycle whose one wheel is steered and driven, ahead of a fixed
+// axle (the fork wheels). Frames: the truck's reference point is the middle of the fixed axle, x
+// towards the steer wheel (the forks point backwards), y to the left; poses are of that point in
+// a planar world frame, heading measured from the world's x axis. No slip: the model of the wheel
+// odometry, of the lattice's motion primitives and of the tracking MPC (docs/nav.md).
+
+namespace apple::nav {
+
+/// Geometry of a tricycle (defaults: the CitiTruck, ../shared/FACTS.md).
+struct TricycleGeometry {
+  double wheelbase_m = 1.19;             // steer wheel axis to the fixed axle
+  double drive_wheel_radius_m = 0.08;    // the steered wheel's rolling radius (0.16 m diameter)
+};
+
+/// A planar pose of the reference point.
+struct Pose2 {
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double theta_rad = 0.0;  // heading, not wrapped: turning twice around gives 4 pi
+};
+
+/// How far the reference point moves and turns when the steer wheel rolls `wheel_distance_m`
+/// (negative: backwards) at a constant steering angle `steering_rad` (positive: to the left):
+/// the reference point travels s = d cos(phi) and turns by d sin(phi) / wheelbase.
+struct ArcStep {
+  double distance_m = 0.0;  // signed path length of the reference point
+  double turn_rad = 0.0;    // heading change
+};
+[[nodiscard]] ArcStep arc_step(double wheel_distance_m, double steering_rad, const TricycleGeometry& geometry);
+
+/// The pose after `step` from `start`, exactly: a circular arc (a straight line when the turn is
+/// zero, a turn on the spot when the distance is, at a steering angle of +-pi/2).
+[[nodiscard]] Pose2 advance(const Pose2& start, const ArcStep& step);
+
+/// Dead reckoning from the two encoders a real truck reports: the drive wheel's accumulated
+/// rotation and the steering angle. Each update integrates one arc at the mean of the previous
+/// and the current steering angle, so a constant angle is integrated exactly and a changing one to
+/// second order in the step. Plain value; copy it to branch a prediction.
+class WheelOdometry {
+ public:
+  /// Starts at `pose` with the encoders reading `wheel_angle_rad` and `steering_rad`.
+  WheelOdometry(const TricycleGeometry& geometry, const Pose2& pose, double wheel_angle_rad, double steering_rad);
+
+  /// Advances by the encoder readings (the wheel angle accumulated, never wrapped) and returns
+  /// the new pose.
+  const Pose2& update(double wheel_angle_rad, double steering_rad);
+
+  [[nodiscard]] const Pose2& pose() const { return pose_; }
+  /// Path length of the reference point so far, m (forwards and backwards both count).
+  [[nodiscard]] double travelled_m() const { return travelled_m_; }
+
+ private:
+  TricycleGeometry geometry_;
+  Pose2 pose_;
+  double wheel_angle_rad_;
+  double steering_rad_;
+  double travelled_m_ = 0.0;
+};
+
+}  // namespace apple::nav
