@@ -1,9 +1,13 @@
 #include "apple/nav/tricycle.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace apple::nav {
 namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 /// sin(u) / u, with its series near 0 where the quotient loses digits.
 double sinc(double u) {
@@ -27,6 +31,27 @@ Pose2 advance(const Pose2& start, const ArcStep& step) {
   return {.x_m = start.x_m + chord * std::cos(heading),
           .y_m = start.y_m + chord * std::sin(heading),
           .theta_rad = start.theta_rad + step.turn_rad};
+}
+
+DriveCommand limit_command(const DriveCommand& current, const DriveCommand& wanted, double dt_s,
+                           const TricycleGeometry& geometry, const TricycleLimits& limits) {
+  const double steering_step = limits.max_steering_rate_rad_s * dt_s;
+  const double speed_step = limits.max_acceleration_m_s2 * dt_s;
+  const double centripetal_budget = limits.max_centripetal_m_s2 * geometry.wheelbase_m;  // v^2 |tan(phi)|
+  double steering = std::clamp(wanted.steering_rad, -limits.max_steering_rad, limits.max_steering_rad);
+  steering = std::clamp(steering, current.steering_rad - steering_step, current.steering_rad + steering_step);
+  // No sharper than the slowest speed reachable in dt allows.
+  const double slowest = std::max(std::abs(current.speed_m_s) - speed_step, 0.0);
+  if (slowest > 0.0) {
+    const double sharpest = std::atan(centripetal_budget / (slowest * slowest));
+    steering = std::clamp(steering, -sharpest, sharpest);
+  }
+  const double tan_steering = std::abs(std::tan(steering));
+  const double cap = tan_steering > 0.0 ? std::sqrt(centripetal_budget / tan_steering) : kInf;
+  double speed = std::clamp(wanted.speed_m_s, -limits.max_reverse_speed_m_s, limits.max_forward_speed_m_s);
+  speed = std::clamp(speed, -cap, cap);
+  speed = std::clamp(speed, current.speed_m_s - speed_step, current.speed_m_s + speed_step);
+  return {.speed_m_s = speed, .steering_rad = steering};
 }
 
 WheelOdometry::WheelOdometry(const TricycleGeometry& geometry, const Pose2& pose, double wheel_angle_rad,

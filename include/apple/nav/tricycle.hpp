@@ -13,6 +13,32 @@ struct TricycleGeometry {
   double drive_wheel_radius_m = 0.08;    // the steered wheel's rolling radius (0.16 m diameter)
 };
 
+/// Limits on how the truck may drive. Speeds are of the reference point; the centripetal
+/// acceleration is v^2 |tan(phi)| / wheelbase there.
+struct TricycleLimits {
+  double max_forward_speed_m_s = 1.5;     // assumed: FACTS.md gives none (the CitiTruck's top speed
+                                          // is about 6 km/h, and the demo drove slower)
+  double max_reverse_speed_m_s = 0.6;     // assumed
+  double max_acceleration_m_s2 = 1.0;     // tangential (FACTS.md)
+  double max_centripetal_m_s2 = 0.5;      // FACTS.md
+  double max_steering_rad = 1.45;         // FACTS.md (the authors' primitive set)
+  double max_steering_rate_rad_s = 1.0;   // FACTS.md
+};
+
+/// A speed and steering angle: a command, or the state the truck is in.
+struct DriveCommand {
+  double speed_m_s = 0.0;    // of the reference point, negative backwards
+  double steering_rad = 0.0; // positive to the left
+};
+
+/// The command nearest to `wanted` that the truck, driving `current` (within the limits), can
+/// reach within `dt_s` without leaving them: the steering angle moves towards its goal at most at
+/// the steering rate, and not so far that braking at the acceleration limit could no longer keep
+/// the centripetal acceleration within its limit; the speed then moves towards its goal, capped by
+/// the speed and centripetal limits, at most at the acceleration limit.
+[[nodiscard]] DriveCommand limit_command(const DriveCommand& current, const DriveCommand& wanted, double dt_s,
+                                         const TricycleGeometry& geometry, const TricycleLimits& limits);
+
 /// A planar pose of the reference point.
 struct Pose2 {
   double x_m = 0.0;

@@ -127,5 +127,57 @@ TEST(WheelOdometry, ChangingSteeringConvergesAtSecondOrder) {
   EXPECT_NEAR(coarse / fine, 4.0, 0.5) << "coarse " << coarse << ", fine " << fine;
 }
 
+/// A speed and steering angle within `limits`, centripetal limit included.
+DriveCommand random_feasible_state(std::mt19937& rng, const TricycleGeometry& geometry, const TricycleLimits& limits) {
+  std::uniform_real_distribution<double> speed(-limits.max_reverse_speed_m_s, limits.max_forward_speed_m_s);
+  std::uniform_real_distribution<double> steering(-limits.max_steering_rad, limits.max_steering_rad);
+  for (;;) {
+    const DriveCommand state{.speed_m_s = speed(rng), .steering_rad = steering(rng)};
+    const double centripetal = state.speed_m_s * state.speed_m_s * std::abs(std::tan(state.steering_rad)) / geometry.wheelbase_m;
+    if (centripetal <= limits.max_centripetal_m_s2) return state;
+  }
+}
+
+TEST(LimitCommand, StaysWithinEveryLimitFromAnyFeasibleState) {
+  const TricycleGeometry geometry;
+  const TricycleLimits limits;
+  std::mt19937 rng(4242);
+  std::uniform_real_distribution<double> wild_speed(-5.0, 5.0);
+  std::uniform_real_distribution<double> wild_steering(-3.0, 3.0);
+  std::uniform_real_distribution<double> period(0.005, 0.2);
+  constexpr double kSlack = 1e-12;
+  for (int trial = 0; trial < 20000; ++trial) {
+    const DriveCommand current = random_feasible_state(rng, geometry, limits);
+    const DriveCommand wanted{.speed_m_s = wild_speed(rng), .steering_rad = wild_steering(rng)};
+    const double dt = period(rng);
+    const DriveCommand next = limit_command(current, wanted, dt, geometry, limits);
+    ASSERT_LE(std::abs(next.steering_rad), limits.max_steering_rad + kSlack);
+    ASSERT_LE(std::abs(next.steering_rad - current.steering_rad), limits.max_steering_rate_rad_s * dt + kSlack);
+    ASSERT_LE(next.speed_m_s, limits.max_forward_speed_m_s + kSlack);
+    ASSERT_GE(next.speed_m_s, -limits.max_reverse_speed_m_s - kSlack);
+    ASSERT_LE(std::abs(next.speed_m_s - current.speed_m_s), limits.max_acceleration_m_s2 * dt + kSlack);
+    const double centripetal = next.speed_m_s * next.speed_m_s * std::abs(std::tan(next.steering_rad)) / geometry.wheelbase_m;
+    ASSERT_LE(centripetal, limits.max_centripetal_m_s2 * (1.0 + 1e-9)) << "trial " << trial;
+  }
+}
+
+TEST(LimitCommand, ReachesAFeasibleCommandAndPassesItUnchanged) {
+  const TricycleGeometry geometry;
+  const TricycleLimits limits;
+  std::mt19937 rng(99);
+  for (int trial = 0; trial < 500; ++trial) {
+    DriveCommand state = random_feasible_state(rng, geometry, limits);
+    const DriveCommand wanted = random_feasible_state(rng, geometry, limits);
+    // Worst case: 2 x 1.45 rad at 1 rad/s and 2.1 m/s at 1 m/s^2, plus the braking the
+    // centripetal limit may ask for on the way: well within 10 s at 20 ms.
+    for (int tick = 0; tick < 500; ++tick) state = limit_command(state, wanted, 0.02, geometry, limits);
+    EXPECT_NEAR(state.speed_m_s, wanted.speed_m_s, 1e-12) << "trial " << trial;
+    EXPECT_NEAR(state.steering_rad, wanted.steering_rad, 1e-12) << "trial " << trial;
+    const DriveCommand held = limit_command(wanted, wanted, 0.02, geometry, limits);
+    EXPECT_EQ(held.speed_m_s, wanted.speed_m_s);
+    EXPECT_EQ(held.steering_rad, wanted.steering_rad);
+  }
+}
+
 }  // namespace
 }  // namespace apple::nav
