@@ -1,8 +1,11 @@
 #include "apple/nav/tricycle.hpp"
 
+#include <fmt/core.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 namespace apple::nav {
 namespace {
@@ -35,6 +38,13 @@ Pose2 advance(const Pose2& start, const ArcStep& step) {
 
 DriveCommand limit_command(const DriveCommand& current, const DriveCommand& wanted, double dt_s,
                            const TricycleGeometry& geometry, const TricycleLimits& limits) {
+  if (!std::isfinite(current.speed_m_s) || !std::isfinite(current.steering_rad) || !std::isfinite(wanted.speed_m_s) ||
+      !std::isfinite(wanted.steering_rad) || !(dt_s > 0.0) || !std::isfinite(dt_s)) {
+    throw std::invalid_argument(fmt::format(
+        "limit_command: current (speed {} m/s, steering {} rad), wanted (speed {} m/s, steering {} rad) must be "
+        "finite and dt {} s positive",
+        current.speed_m_s, current.steering_rad, wanted.speed_m_s, wanted.steering_rad, dt_s));
+  }
   const double steering_step = limits.max_steering_rate_rad_s * dt_s;
   const double speed_step = limits.max_acceleration_m_s2 * dt_s;
   const double centripetal_budget = limits.max_centripetal_m_s2 * geometry.wheelbase_m;  // v^2 |tan(phi)|
@@ -58,14 +68,15 @@ WheelOdometry::WheelOdometry(const TricycleGeometry& geometry, const Pose2& pose
                              double steering_rad)
     : geometry_(geometry), pose_(pose), wheel_angle_rad_(wheel_angle_rad), steering_rad_(steering_rad) {}
 
-const Pose2& WheelOdometry::update(double wheel_angle_rad, double steering_rad) {
+OdometryStatus WheelOdometry::update(double wheel_angle_rad, double steering_rad) {
+  if (!std::isfinite(wheel_angle_rad) || !std::isfinite(steering_rad)) return OdometryStatus::kNotFinite;
   const double wheel_distance_m = (wheel_angle_rad - wheel_angle_rad_) * geometry_.drive_wheel_radius_m;
   const ArcStep step = arc_step(wheel_distance_m, 0.5 * (steering_rad_ + steering_rad), geometry_);
   pose_ = advance(pose_, step);
   travelled_m_ += std::abs(step.distance_m);
   wheel_angle_rad_ = wheel_angle_rad;
   steering_rad_ = steering_rad;
-  return pose_;
+  return OdometryStatus::kOk;
 }
 
 }  // namespace apple::nav

@@ -5,6 +5,8 @@
 // a planar world frame, heading measured from the world's x axis. No slip: the model of the wheel
 // odometry, of the lattice's motion primitives and of the tracking MPC (docs/nav.md).
 
+#include <cstdint>
+
 namespace apple::nav {
 
 /// Geometry of a tricycle (defaults: the CitiTruck, ../shared/FACTS.md).
@@ -35,7 +37,8 @@ struct DriveCommand {
 /// reach within `dt_s` without leaving them: the steering angle moves towards its goal at most at
 /// the steering rate, and not so far that braking at the acceleration limit could no longer keep
 /// the centripetal acceleration within its limit; the speed then moves towards its goal, capped by
-/// the speed and centripetal limits, at most at the acceleration limit.
+/// the speed and centripetal limits, at most at the acceleration limit. Throws
+/// std::invalid_argument, naming the values, for a non-finite speed or angle or a dt_s not > 0.
 [[nodiscard]] DriveCommand limit_command(const DriveCommand& current, const DriveCommand& wanted, double dt_s,
                                          const TricycleGeometry& geometry, const TricycleLimits& limits);
 
@@ -59,6 +62,11 @@ struct ArcStep {
 /// zero, a turn on the spot when the distance is, at a steering angle of +-pi/2).
 [[nodiscard]] Pose2 advance(const Pose2& start, const ArcStep& step);
 
+enum class [[nodiscard]] OdometryStatus : std::uint8_t {
+  kOk,
+  kNotFinite,  ///< a reading was NaN or infinite: ignored, the pose and the last good readings kept
+};
+
 /// Dead reckoning from the two encoders a real truck reports: the drive wheel's accumulated
 /// rotation and the steering angle. Each update integrates one arc at the mean of the previous
 /// and the current steering angle, so a constant angle is integrated exactly and a changing one to
@@ -68,9 +76,8 @@ class WheelOdometry {
   /// Starts at `pose` with the encoders reading `wheel_angle_rad` and `steering_rad`.
   WheelOdometry(const TricycleGeometry& geometry, const Pose2& pose, double wheel_angle_rad, double steering_rad);
 
-  /// Advances by the encoder readings (the wheel angle accumulated, never wrapped) and returns
-  /// the new pose.
-  const Pose2& update(double wheel_angle_rad, double steering_rad);
+  /// Advances by the encoder readings (the wheel angle accumulated, never wrapped) to pose().
+  OdometryStatus update(double wheel_angle_rad, double steering_rad);
 
   [[nodiscard]] const Pose2& pose() const { return pose_; }
   /// Path length of the reference point so far, m (forwards and backwards both count).

@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
+#include <stdexcept>
 
 namespace apple::nav {
 namespace {
@@ -99,6 +101,21 @@ TEST(WheelOdometry, ConstantSteeringIsIntegratedExactly) {
   }
 }
 
+TEST(WheelOdometry, IgnoresNonFiniteReadings) {
+  const TricycleGeometry geometry;
+  WheelOdometry odometry(geometry, {}, 0.0, 0.2);
+  ASSERT_EQ(odometry.update(5.0, 0.2), OdometryStatus::kOk);
+  const Pose2 before = odometry.pose();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(odometry.update(nan, 0.2), OdometryStatus::kNotFinite);
+  EXPECT_EQ(odometry.update(6.0, std::numeric_limits<double>::infinity()), OdometryStatus::kNotFinite);
+  expect_pose_near(odometry.pose(), before, 0.0, "a bad reading moves nothing");
+  // The next good reading integrates from the last good one.
+  ASSERT_EQ(odometry.update(10.0, 0.2), OdometryStatus::kOk);
+  expect_pose_near(odometry.pose(), advance({}, arc_step(10.0 * geometry.drive_wheel_radius_m, 0.2, geometry)), 1e-12,
+                   "after the bad readings");
+}
+
 TEST(WheelOdometry, ChangingSteeringConvergesAtSecondOrder) {
   // The steering angle ramps linearly with the wheel's travel; the truth comes from a very fine
   // integration. Halving the encoder period must cut the error by about four.
@@ -177,6 +194,16 @@ TEST(LimitCommand, ReachesAFeasibleCommandAndPassesItUnchanged) {
     EXPECT_EQ(held.speed_m_s, wanted.speed_m_s);
     EXPECT_EQ(held.steering_rad, wanted.steering_rad);
   }
+}
+
+TEST(LimitCommand, RejectsNonFiniteInputAndNonPositivePeriods) {
+  const TricycleGeometry geometry;
+  const TricycleLimits limits;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW((void)limit_command({}, {.speed_m_s = nan, .steering_rad = 0.0}, 0.02, geometry, limits), std::invalid_argument);
+  EXPECT_THROW((void)limit_command({.speed_m_s = 0.0, .steering_rad = nan}, {}, 0.02, geometry, limits), std::invalid_argument);
+  EXPECT_THROW((void)limit_command({}, {}, 0.0, geometry, limits), std::invalid_argument);
+  EXPECT_THROW((void)limit_command({}, {}, nan, geometry, limits), std::invalid_argument);
 }
 
 }  // namespace
