@@ -146,39 +146,7 @@ void add_peer_case(const std::string& case_name, const std::string& impl, const 
     }
   });
 }
-#endif
 
-#if APPLE_WITH_HQP_PEERS
-/// The stacks of `stacks` that both peers solve to apple's x (within 1e-6 relative); the others
-/// are left out of the case for every impl, so that all time the same problems, and said so on
-/// stderr. (qpmad needs a regularised Hessian, which biases or breaks some ill-conditioned levels;
-/// LexLSI can reach its factorization limit.)
-std::shared_ptr<const Stacks> solved_by_peers(const std::string& name, const Stacks& stacks) {
-  const apple::testing::StackShape shape = largest_shape(stacks);
-  hqp::HqpWorkspace workspace(shape.n, shape.rows_per_level, shape.levels);
-  QpmadCascade qpmad(shape.n, shape.rows_per_level, shape.levels);
-  LexlsSolver lexls(shape.n, shape.rows_per_level, shape.levels);
-  auto agrees = [&](auto& peer, const hqp::Stack& stack, const Eigen::VectorXd& expected) {
-    Eigen::VectorXd x;
-    return peer.solve(stack, x) && (x - expected).lpNorm<Eigen::Infinity>() <= 1e-6 * (1.0 + expected.norm());
-  };
-  auto kept = std::make_shared<Stacks>();
-  for (const hqp::Stack& stack : stacks) {
-    const hqp::HqpResult& result = hqp::solve(stack, workspace, {.warm_start = false});
-    const Eigen::VectorXd expected = result.x_vector();
-    if (result.status == hqp::HqpStatus::kSolved && agrees(qpmad, stack, expected) && agrees(lexls, stack, expected)) {
-      kept->push_back(stack);
-    }
-  }
-  if (kept->size() < stacks.size()) {
-    fmt::print(stderr, "bench hqp: {}: {} of {} stacks left out: a peer failed on them or disagreed with apple\n",
-               name, stacks.size() - kept->size(), stacks.size());
-  }
-  return kept;
-}
-#endif
-
-#if APPLE_WITH_HQP_PEERS
 /// The best of `repetitions` wall-clock times of `solve()`, in s.
 template <typename Solve>
 double best_time_s(int repetitions, Solve solve) {
@@ -191,21 +159,41 @@ double best_time_s(int repetitions, Solve solve) {
   return best;
 }
 
-/// The stack of `stacks` on which apple does worst against the faster peer, by a pre-pass timing
-/// each stack alone (best of a few cold solves); stderr says on how many stacks a peer was faster.
-/// The goal is per stack ("never slower on any"), which a case's mean over its stacks hides.
-hqp::Stack worst_stack_for_apple(const std::string& name, const Stacks& stacks) {
+struct PeerComparison {
+  std::shared_ptr<const Stacks> kept;   // the stacks both peers solve to apple's x
+  std::shared_ptr<const Stacks> worst;  // the one of them apple does worst on; empty if not timed
+};
+
+/// One pass over `stacks` with apple and both peers. The stacks both peers solve to apple's x
+/// (within 1e-6 relative) are kept; the others are left out of the case for every impl, so that all
+/// time the same problems, and said so on stderr. (qpmad needs a regularised Hessian, which biases
+/// or breaks some ill-conditioned levels; LexLSI can reach its factorization limit.) Of more than
+/// one stack, every kept one is also timed alone (best of a few cold solves) to find the one on
+/// which apple does worst against the faster peer, and stderr says on how many a peer was faster:
+/// the goal is per stack ("never slower on any"), which a case's mean over its stacks hides.
+PeerComparison compare_with_peers(const std::string& name, const Stacks& stacks) {
   constexpr int kRepetitions = 5;
+  const bool find_worst = stacks.size() > 1;
   const apple::testing::StackShape shape = largest_shape(stacks);
   hqp::HqpWorkspace workspace(shape.n, shape.rows_per_level, shape.levels);
   QpmadCascade qpmad(shape.n, shape.rows_per_level, shape.levels);
   LexlsSolver lexls(shape.n, shape.rows_per_level, shape.levels);
   Eigen::VectorXd x;
+  auto agrees = [&](auto& peer, const hqp::Stack& stack, const Eigen::VectorXd& expected) {
+    return peer.solve(stack, x) && (x - expected).lpNorm<Eigen::Infinity>() <= 1e-6 * (1.0 + expected.norm());
+  };
+  auto kept = std::make_shared<Stacks>();
   std::size_t worst = 0;
   double worst_ratio = std::numeric_limits<double>::infinity();
   int peer_faster = 0;
-  for (std::size_t i = 0; i < stacks.size(); ++i) {
-    const hqp::Stack& stack = stacks[i];
+  for (const hqp::Stack& stack : stacks) {
+    const hqp::HqpResult& result = hqp::solve(stack, workspace, {.warm_start = false});
+    const Eigen::VectorXd expected = result.x_vector();
+    if (result.status != hqp::HqpStatus::kSolved || !agrees(qpmad, stack, expected) || !agrees(lexls, stack, expected)) {
+      continue;
+    }
+    kept->push_back(stack);
+    if (!find_worst) continue;
     const double apple_s = best_time_s(kRepetitions, [&] { (void)hqp::solve(stack, workspace, {.warm_start = false}); });
     const double qpmad_s = best_time_s(kRepetitions, [&] { (void)qpmad.solve(stack, x); });
     const double lexls_s = best_time_s(kRepetitions, [&] { (void)lexls.solve(stack, x); });
@@ -213,13 +201,21 @@ hqp::Stack worst_stack_for_apple(const std::string& name, const Stacks& stacks) 
     if (ratio < 1.0) ++peer_faster;
     if (ratio < worst_ratio) {
       worst_ratio = ratio;
-      worst = i;
+      worst = kept->size() - 1;
     }
   }
-  fmt::print(stderr, "bench hqp: {}: a peer faster than apple on {} of {} stacks (each alone, best of {}); "
-             "the worst, stack {}, is case {}_worst (pre-pass ratio {:.2f})\n",
-             name, peer_faster, stacks.size(), kRepetitions, worst, name, worst_ratio);
-  return stacks[worst];
+  if (kept->size() < stacks.size()) {
+    fmt::print(stderr, "bench hqp: {}: {} of {} stacks left out: a peer failed on them or disagreed with apple\n",
+               name, stacks.size() - kept->size(), stacks.size());
+  }
+  PeerComparison comparison{.kept = kept, .worst = nullptr};
+  if (find_worst && kept->size() > 1) {
+    fmt::print(stderr, "bench hqp: {}: a peer faster than apple on {} of {} stacks (each alone, best of {}); "
+               "the worst, stack {}, is case {}_worst (pre-pass ratio {:.2f})\n",
+               name, peer_faster, kept->size(), kRepetitions, worst, name, worst_ratio);
+    comparison.worst = std::make_shared<const Stacks>(Stacks{(*kept)[worst]});
+  }
+  return comparison;
 }
 #endif
 
@@ -228,18 +224,16 @@ hqp::Stack worst_stack_for_apple(const std::string& name, const Stacks& stacks) 
 /// no warm start, so their cold rows are the comparison).
 void add_stack_cases(const std::string& name, std::shared_ptr<const Stacks> stacks, bool warm) {
 #if APPLE_WITH_HQP_PEERS
-  // A sequence stays whole: its warm case needs consecutive ticks.
-  if (!warm) stacks = solved_by_peers(name, *stacks);
-  if (stacks->empty()) return;
-  add_apple_case(name + "_cold", stacks, false);
-  add_peer_case<QpmadCascade>(name + "_cold", "qpmad", stacks);
-  add_peer_case<LexlsSolver>(name + "_cold", "lexls", stacks);
-  if (!warm && stacks->size() > 1) {
-    // The generated families and the MPC stacks: also their worst stack for apple on its own.
-    const auto worst = std::make_shared<const Stacks>(Stacks{worst_stack_for_apple(name, *stacks)});
-    add_apple_case(name + "_worst", worst, false);
-    add_peer_case<QpmadCascade>(name + "_worst", "qpmad", worst);
-    add_peer_case<LexlsSolver>(name + "_worst", "lexls", worst);
+  // A sequence stays whole: its warm case needs consecutive ticks. The generated families and the
+  // MPC stacks also get their worst stack for apple on its own.
+  PeerComparison comparison{.kept = stacks, .worst = nullptr};
+  if (!warm) comparison = compare_with_peers(name, *stacks);
+  if (comparison.kept->empty()) return;
+  for (const auto& [suffix, cases] : {std::pair{"_cold", comparison.kept}, std::pair{"_worst", comparison.worst}}) {
+    if (!cases) continue;
+    add_apple_case(name + suffix, cases, false);
+    add_peer_case<QpmadCascade>(name + suffix, "qpmad", cases);
+    add_peer_case<LexlsSolver>(name + suffix, "lexls", cases);
   }
 #else
   add_apple_case(name + "_cold", stacks, false);
