@@ -630,8 +630,9 @@ int Cascade<kStride>::start_level(int p, bool warm, double tolerance) {
 template <int kStride>
 int Cascade<kStride>::seed_working_set(int p, double tolerance) {
   const int held = w.k;
+  auto seeded_here = [&](int r) { return w.warm_active_level[static_cast<std::size_t>(r)] == p && w.role[r] == Role::kInactive; };
   for (int r = 0; r < w.row_offset[p]; ++r) {
-    if (w.warm_active_level[static_cast<std::size_t>(r)] != p || w.role[r] != Role::kInactive) continue;
+    if (!seeded_here(r)) continue;
     const double v = w.value[r];
     const double to_upper = w.hi[r] - v;
     const double to_lower = v - w.lo[r];
@@ -669,8 +670,7 @@ int Cascade<kStride>::seed_working_set(int p, double tolerance) {
     // Removing W's last columns needs no rotation. The rows already at their bound re-enter.
     while (w.k > held) remove_from_working_set(w.k - 1);
     for (int r = 0; r < w.row_offset[p]; ++r) {
-      if (w.warm_active_level[static_cast<std::size_t>(r)] != p || w.role[r] != Role::kInactive) continue;
-      if (std::abs(w.value[r] - bound_of(w, r)) <= tolerance) (void)add_to_working_set(r, Role::kActive);
+      if (seeded_here(r) && std::abs(w.value[r] - bound_of(w, r)) <= tolerance) (void)add_to_working_set(r, Role::kActive);
     }
     return 0;
   }
@@ -724,12 +724,13 @@ void Cascade<kStride>::write_result(double tolerance) {
       // Recomputed rather than cached: rows held in W or implied are not tracked by the steps,
       // and the report should be exactly that of x.
       const double v = row_dot(r, w.x);
-      const double violation = w.weight[r] * distance_to_bounds(w, r, v);
+      const double distance = distance_to_bounds(w, r, v);
+      const double violation = w.weight[r] * distance;
       sum += violation * violation;
-      // Active means "holds with equality": frozen rows, and rows at a bound within tolerance.
+      // Active means "holds with equality": frozen rows, violated rows (held at their value), and
+      // rows at a bound within tolerance.
       RowState state = RowState::kInactive;
-      if (w.role[r] == Role::kFrozen || w.role[r] == Role::kImplied || is_equality(w, r) ||
-          distance_to_bounds(w, r, v) > tolerance) {
+      if (w.role[r] == Role::kFrozen || w.role[r] == Role::kImplied || is_equality(w, r) || distance > tolerance) {
         state = RowState::kFixed;
       } else if (std::abs(v - w.hi[r]) <= tolerance) {
         state = RowState::kAtUpper;

@@ -39,7 +39,6 @@ struct Range {
   double low = kInf;
   double high = -kInf;
   void add(double v) {
-    if (!std::isfinite(v)) return;
     low = std::min(low, v);
     high = std::max(high, v);
   }
