@@ -5,7 +5,7 @@
 apple_add_library(nav
   SOURCES tricycle.cpp particles.cpp pure_pursuit.cpp scan_points.cpp ndt_gaussian.cpp ndt_map.cpp scan_ndt.cpp
           occupancy_grid.cpp ndt_map_io.cpp ndt_registration.cpp ndt_mapper.cpp ndt_mcl.cpp distance_transform.cpp
-          likelihood_field.cpp likelihood_field_mcl.cpp
+          likelihood_field.cpp likelihood_field_mcl.cpp footprint.cpp curvature_spiral.cpp lattice.cpp
   DEPS apple::core apple::interfaces
   PRIVATE_DEPS apple::perception fmt::fmt)
 
@@ -21,3 +21,5 @@ apple_add_test(nav_ndt_map_io_test SOURCES test/ndt_map_io_test.cpp DEPS apple::
 apple_add_test(nav_ndt_registration_test SOURCES test/ndt_registration_test.cpp DEPS apple::nav apple_box_world)
 apple_add_test(nav_ndt_mcl_test SOURCES test/ndt_mcl_test.cpp DEPS apple::nav apple_box_world)
 apple_add_test(nav_likelihood_field_test SOURCES test/likelihood_field_test.cpp DEPS apple::nav apple_box_world apple_allocation_counter)
+apple_add_test(nav_curvature_spiral_test SOURCES test/curvature_spiral_test.cpp DEPS apple::nav)
+apple_add_test(nav_lattice_test SOURCES test/lattice_test.cpp DEPS apple::nav)
