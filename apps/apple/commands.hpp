@@ -19,6 +19,8 @@ void add_sim_command(CLI::App& app, int& exit_code);
 void add_detect_command(CLI::App& app, int& exit_code);
 /// `apple map build [SCENARIO] --out DIR`: maps a generated warehouse (cmd_map.cpp, docs/nav.md).
 void add_map_command(CLI::App& app, int& exit_code);
+/// `apple lattice generate [--fine] [--headings N] [--out FILE] [--plot PNG]` (cmd_lattice.cpp, docs/nav.md).
+void add_lattice_command(CLI::App& app, int& exit_code);
 /// `apple detect-pallet CLOUD.pcd [--T-world-camera POSE] [--json]` (docs/perception.md).
 void add_detect_pallet_command(CLI::App& app, int& exit_code);
 /// `apple eval detect`; `eval` is the `apple eval` parent command that main creates.

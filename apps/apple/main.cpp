@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   apple::cli::add_detect_pallet_command(app, exit_code);
   apple::cli::add_sim_command(app, exit_code);
   apple::cli::add_map_command(app, exit_code);
+  apple::cli::add_lattice_command(app, exit_code);
   auto* eval = app.add_subcommand("eval", "Measure a capability against ground truth");
   eval->require_subcommand(1);
   apple::cli::add_eval_detect_command(*eval, exit_code);

@@ -5,9 +5,9 @@
 apple_add_library(nav
   SOURCES tricycle.cpp particles.cpp pure_pursuit.cpp scan_points.cpp ndt_gaussian.cpp ndt_map.cpp scan_ndt.cpp
           occupancy_grid.cpp ndt_map_io.cpp ndt_registration.cpp ndt_mapper.cpp ndt_mcl.cpp distance_transform.cpp
-          likelihood_field.cpp likelihood_field_mcl.cpp footprint.cpp curvature_spiral.cpp lattice.cpp
+          likelihood_field.cpp likelihood_field_mcl.cpp footprint.cpp curvature_spiral.cpp lattice.cpp lattice_io.cpp
   DEPS apple::core apple::interfaces
-  PRIVATE_DEPS apple::perception fmt::fmt)
+  PRIVATE_DEPS apple::perception fmt::fmt nlohmann_json::nlohmann_json)
 
 apple_add_test(nav_tricycle_test SOURCES test/tricycle_test.cpp DEPS apple::nav)
 apple_add_test(nav_particles_test SOURCES test/particles_test.cpp DEPS apple::nav)
@@ -23,3 +23,4 @@ apple_add_test(nav_ndt_mcl_test SOURCES test/ndt_mcl_test.cpp DEPS apple::nav ap
 apple_add_test(nav_likelihood_field_test SOURCES test/likelihood_field_test.cpp DEPS apple::nav apple_box_world apple_allocation_counter)
 apple_add_test(nav_curvature_spiral_test SOURCES test/curvature_spiral_test.cpp DEPS apple::nav)
 apple_add_test(nav_lattice_test SOURCES test/lattice_test.cpp DEPS apple::nav)
+apple_add_test(nav_lattice_io_test SOURCES test/lattice_io_test.cpp DEPS apple::nav nlohmann_json::nlohmann_json)

@@ -123,6 +123,10 @@ TEST(Lattice, TheFineDockingSetIsFeasibleAndEndsOnItsLattice) {
   expect_valid_primitives(fine_set());
 }
 
+TEST(Lattice, AnEightHeadingSetIsFeasibleAndEndsOnItsLattice) {
+  expect_valid_primitives(generate_primitives({.headings = 8, .max_heading_change = 2}, {}, {}, {loaded_footprint()}));
+}
+
 TEST(Lattice, EachHeadingHasStraightTurningAndReverseMotions) {
   const PrimitiveSet& set = coarse_set();
   for (int h = 0; h < set.config.headings; ++h) {
