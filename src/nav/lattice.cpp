@@ -107,7 +107,7 @@ std::vector<PrimitiveSample> sample_spiral(const CurvatureSpiral& spiral, double
 
 /// The forward primitive driven backwards: from its end state back to its start, the same curve.
 MotionPrimitive reversed(const MotionPrimitive& forward, double cost_factor, double max_reverse_speed_m_s,
-                         int cells_per_lattice_cell) {
+                         int cells_per_lattice_cell, int headings) {
   MotionPrimitive r = forward;
   // The same cells, seen from the forward motion's end (a grid point: a collision cell corner).
   for (std::vector<CellRun>& runs : r.swept) {
@@ -126,11 +126,13 @@ MotionPrimitive reversed(const MotionPrimitive& forward, double cost_factor, dou
   r.cost = forward.cost * cost_factor;
   r.samples.clear();
   const PrimitiveSample& end = forward.samples.back();
+  // Headings shifted by whole turns so that the first is the start heading's angle in [0, 2 pi).
+  const double turns = std::round((end.theta_rad - heading_angle_rad(r.start_heading, headings)) / kTwoPi);
   for (auto it = forward.samples.rbegin(); it != forward.samples.rend(); ++it) {
     r.samples.push_back({.s_m = forward.length_m - it->s_m,
                          .x_m = it->x_m - end.x_m,
                          .y_m = it->y_m - end.y_m,
-                         .theta_rad = it->theta_rad,
+                         .theta_rad = it->theta_rad - turns * kTwoPi,
                          .steering_rad = it->steering_rad});
   }
   return r;
@@ -442,7 +444,7 @@ PrimitiveSet generate_primitives(const LatticeConfig& config, const interfaces::
       MotionPrimitive image = transformed(p, symmetry, headings);
       if (config.reverse) {
         by_start[static_cast<std::size_t>(image.end_heading)].push_back(
-            reversed(image, config.reverse_cost_factor, limits.max_reverse_speed_m_s, config.collision_cells_per_lattice_cell));
+            reversed(image, config.reverse_cost_factor, limits.max_reverse_speed_m_s, config.collision_cells_per_lattice_cell, headings));
       }
       by_start[static_cast<std::size_t>(h)].push_back(std::move(image));
     }

@@ -44,7 +44,8 @@ struct PrimitiveSample {
   double s_m = 0.0;  // arc length from the start, growing also when driven backwards
   double x_m = 0.0;  // relative to the start state's grid point, axes of the map
   double y_m = 0.0;
-  double theta_rad = 0.0;     // heading, not wrapped (the start's heading plus the turn so far)
+  double theta_rad = 0.0;     // heading, not wrapped: the start heading's angle in [0, 2 pi), plus
+                              // the turn so far
   double steering_rad = 0.0;  // the steering angle that drives this curvature
 };
 

@@ -70,7 +70,7 @@ void expect_valid_primitives(const PrimitiveSet& set) {
     const PrimitiveSample& last = p.samples.back();
     EXPECT_NEAR(first.x_m, 0.0, 1e-12);
     EXPECT_NEAR(first.y_m, 0.0, 1e-12);
-    EXPECT_NEAR(wrap_angle(first.theta_rad - heading_angle_rad(p.start_heading, config.headings)), 0.0, 1e-9);
+    EXPECT_NEAR(first.theta_rad, heading_angle_rad(p.start_heading, config.headings), 1e-9);
     EXPECT_NEAR(last.x_m, p.dx * res, 1e-8);
     EXPECT_NEAR(last.y_m, p.dy * res, 1e-8);
     EXPECT_NEAR(wrap_angle(last.theta_rad - heading_angle_rad(p.end_heading, config.headings)), 0.0, 1e-8);
