@@ -22,7 +22,7 @@ constexpr double kSweepStep_m = 0.005;
 // rotated coordinates).
 constexpr double kOnLine_m = 1e-9;
 
-// First octant of the 16-heading set: (1,0), (2,1), (1,1); the rest by symmetry.
+// The first quadrant of the 16-heading set; the other quadrants are its quarter turns.
 constexpr GridVector kOctant16[] = {{1, 0}, {2, 1}, {1, 1}, {1, 2}};
 
 void require(bool ok, const char* field, double value, const char* expected) {
@@ -145,7 +145,7 @@ std::vector<CellRun> runs_of(std::vector<GridVector> cells) {
   for (const GridVector& c : cells) {
     if (!runs.empty() && runs.back().dy == c.y && runs.back().dx_end == c.x) {
       ++runs.back().dx_end;
-    } else if (runs.empty() || runs.back().dy != c.y || runs.back().dx_end <= c.x) {
+    } else if (runs.empty() || runs.back().dy != c.y || runs.back().dx_end < c.x) {  // (else a duplicate)
       runs.push_back({.dy = c.y, .dx_begin = c.x, .dx_end = c.x + 1});
     }
   }
@@ -231,7 +231,6 @@ LatticeConfig fine_lattice_config() {
   c.resolution_m = 0.1;
   c.design_speed_m_s = 0.2;
   c.max_turn_chord_m = 2.0;
-  c.straight_steps = {1, 2, 5};
   return c;
 }
 
