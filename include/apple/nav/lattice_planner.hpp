@@ -1,0 +1,126 @@
+#pragma once
+// The truck's motion planner (docs/nav.md, "Lattice planner"): ARA* over the state lattice of a
+// PrimitiveSet (lattice.hpp) on a collision grid aligned with it. A path is a chain of primitives
+// whose swept cells are all free. The heuristic is the larger of two lower bounds on the cost to
+// go: the free-space lattice cost (a table, by Dijkstra from the goal over the lattice without
+// obstacles, within a window around the goal) and the obstacle-aware 2D distance (Dijkstra over
+// the collision grid's free cells from the goal). ARA* starts with the heuristic inflated by
+// epsilon (the authors' 3.0, lowered by 0.2 per round) and improves the path while the time
+// budget lasts; the result says which epsilon it is within of the optimum.
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "apple/core/pose2.hpp"
+#include "apple/nav/lattice.hpp"
+#include "apple/nav/occupancy_grid.hpp"
+
+namespace apple::nav {
+
+/// The planner's view of the hall: cells of the PrimitiveSet's collision size, blocked or free.
+/// The lattice's grid points are the cells' corners: lattice point (i, j) is at
+/// origin + (i, j) * resolution, the minimum corner of cell (i, j) * cells_per_lattice_cell.
+struct CollisionGrid {
+  double cell_m = 0.1;
+  Eigen::Vector2d origin_m = Eigen::Vector2d::Zero();  // map frame
+  int width = 0;                                       // cells along x
+  int height = 0;                                      // cells along y
+  std::vector<std::uint8_t> blocked;                   // (height x width), index x + width y; nonzero: blocked
+
+  /// Outside the grid counts as blocked.
+  [[nodiscard]] bool is_blocked(int x, int y) const {
+    return x < 0 || y < 0 || x >= width || y >= height ||
+           blocked[static_cast<std::size_t>(x) + static_cast<std::size_t>(width) * static_cast<std::size_t>(y)] != 0;
+  }
+};
+
+/// The collision grid of `grid` at `cell_m` (which must divide the occupancy grid's resolution),
+/// with the same origin: a fine cell is blocked when its coarse cell is occupied, or unknown and
+/// `unknown_is_blocked`. Throws std::invalid_argument for a cell that does not divide it.
+[[nodiscard]] CollisionGrid collision_grid_from(const OccupancyGrid2D& grid, double cell_m, bool unknown_is_blocked = true);
+
+struct LatticeState {
+  int x = 0;        // lattice grid point
+  int y = 0;
+  int heading = 0;  // index into the set's headings
+  friend bool operator==(const LatticeState&, const LatticeState&) = default;
+};
+
+struct PlannerConfig {
+  int footprint = 0;               // index into the set's footprints (0: unloaded)
+  double time_budget_s = 0.05;     // ARA* improves the path until this is spent
+  double initial_epsilon = 3.0;    // heuristic inflation of the first round (the authors' ARA*)
+  double epsilon_step = 0.2;       // lowered by this after each round, down to 1 (optimal)
+  int max_expansions = 2000000;    // a bound on the work whatever the clock says
+  double heuristic_window_m = 6.0; // half-width of the free-space cost table around the goal
+};
+
+enum class [[nodiscard]] PlanStatus : std::uint8_t {
+  kFound,          ///< a path; PlannedPath::epsilon says how close to optimal
+  kNotFinite,      ///< a NaN or infinite start or goal
+  kOutOfGrid,      ///< the start or the goal is off the collision grid
+  kStartBlocked,   ///< the truck's footprint at the start overlaps a blocked cell
+  kGoalBlocked,    ///< ... at the goal
+  kUnreachable,    ///< the search ran out of states: no chain of primitives reaches the goal
+  kBudgetSpent,    ///< the time budget or max_expansions ended the first round before any path
+};
+
+[[nodiscard]] const char* to_string(PlanStatus status);
+
+struct PlannedPath {
+  PlanStatus status = PlanStatus::kUnreachable;
+  LatticeState start;                 // the lattice states the poses were snapped to
+  LatticeState goal;
+  std::vector<LatticeState> states;   // start ... goal (empty unless kFound)
+  std::vector<int> primitives;        // (states - 1) index into the set's primitives
+  double cost = 0.0;                  // sum of the primitives' costs
+  double length_m = 0.0;
+  int reversals = 0;                  // changes between forward and reverse driving
+  double epsilon = 0.0;               // cost <= epsilon * optimal cost (1: optimal)
+  int expansions = 0;                 // over all rounds
+  double seconds = 0.0;               // wall time of plan()
+};
+
+/// The map-frame poses along `path` (the primitives' samples, each after the first primitive
+/// without its repeated first sample), with their steering angle and direction of travel.
+struct PathPoint {
+  Pose2 pose;
+  double steering_rad = 0.0;
+  bool reverse = false;
+};
+[[nodiscard]] std::vector<PathPoint> path_points(const PlannedPath& path, const PrimitiveSet& set, const CollisionGrid& grid);
+
+/// Plans on one collision grid. Model / workspace: the set and the grid are held by reference
+/// and must outlive the planner; plan() reuses the search's buffers and the heuristic tables.
+class LatticePlanner {
+ public:
+  /// Throws std::invalid_argument if the grid's cell is not the set's collision cell, the
+  /// footprint index is out of range or the configuration is out of range.
+  LatticePlanner(const PrimitiveSet& set, const CollisionGrid& grid, const PlannerConfig& config = {});
+  ~LatticePlanner();
+  LatticePlanner(LatticePlanner&&) noexcept;
+  LatticePlanner& operator=(LatticePlanner&&) noexcept;
+
+  /// The lattice state nearest to `pose` (map frame); may lie outside the grid.
+  [[nodiscard]] LatticeState snap(const Pose2& pose) const;
+  /// The map-frame pose of a lattice state.
+  [[nodiscard]] Pose2 pose_of(const LatticeState& state) const;
+  /// Whether the footprint at `state` overlaps a blocked cell (or leaves the grid).
+  [[nodiscard]] bool is_blocked(const LatticeState& state) const;
+
+  /// A path from the lattice state nearest to `start` to the one nearest to `goal`.
+  [[nodiscard]] PlannedPath plan(const Pose2& start, const Pose2& goal);
+
+  /// The grid changed in place (a person or a pallet in the way): cached heuristics are dropped.
+  void grid_changed();
+
+  struct Search;
+
+ private:
+  std::unique_ptr<Search> search_;
+};
+
+}  // namespace apple::nav
