@@ -152,17 +152,6 @@ std::vector<CellRun> runs_of(std::vector<GridVector> cells) {
   return runs;
 }
 
-/// One of the eight symmetries of the square grid, as the integer matrix [[xx, xy], [yx, yy]].
-struct GridSymmetry {
-  int xx = 1;
-  int xy = 0;
-  int yx = 0;
-  int yy = 1;
-
-  [[nodiscard]] int det() const { return xx * yy - xy * yx; }
-  [[nodiscard]] GridVector apply(const GridVector& v) const { return {xx * v.x + xy * v.y, yx * v.x + yy * v.y}; }
-};
-
 constexpr GridSymmetry kSymmetries[] = {
     {1, 0, 0, 1},   {0, -1, 1, 0},  {-1, 0, 0, -1}, {0, 1, -1, 0},   // rotations by 0, 90, 180, 270 degrees
     {1, 0, 0, -1},  {0, 1, 1, 0},   {-1, 0, 0, 1},  {0, -1, -1, 0},  // reflections
@@ -171,33 +160,12 @@ constexpr GridSymmetry kSymmetries[] = {
 /// Headings from 0 to 45 degrees: every heading is the image of one of them.
 bool is_base_heading(const GridVector& u) { return u.x >= u.y && u.y >= 0; }
 
-int heading_of(const GridVector& v, int headings) {
-  for (int h = 0; h < headings; ++h) {
-    if (heading_vector(h, headings).x == v.x && heading_vector(h, headings).y == v.y) return h;
-  }
-  throw std::logic_error(fmt::format("lattice: ({}, {}) is not a heading vector", v.x, v.y));
-}
-
-/// A base heading and the symmetry that maps it to heading h.
-std::pair<int, GridSymmetry> base_of(int h, int headings) {
-  const GridVector target = heading_vector(h, headings);
-  for (int b = 0; b < headings; ++b) {
-    const GridVector u = heading_vector(b, headings);
-    if (!is_base_heading(u)) continue;
-    for (const GridSymmetry& m : kSymmetries) {
-      const GridVector image = m.apply(u);
-      if (image.x == target.x && image.y == target.y) return {b, m};
-    }
-  }
-  throw std::logic_error(fmt::format("lattice: heading {} has no base heading", h));
-}
-
 /// The image of primitive p under the symmetry m: positions mapped, turns (and steering) mirrored
 /// by a reflection, swept cells mapped exactly (a cell's centre goes to a cell's centre).
 MotionPrimitive transformed(const MotionPrimitive& p, const GridSymmetry& m, int headings) {
   MotionPrimitive t = p;
-  t.start_heading = heading_of(m.apply(heading_vector(p.start_heading, headings)), headings);
-  t.end_heading = heading_of(m.apply(heading_vector(p.end_heading, headings)), headings);
+  t.start_heading = m.apply_to_heading(p.start_heading, headings);
+  t.end_heading = m.apply_to_heading(p.end_heading, headings);
   const GridVector d = m.apply({p.dx, p.dy});
   t.dx = d.x;
   t.dy = d.y;
@@ -249,6 +217,33 @@ double heading_angle_rad(int index, int headings) {
   const GridVector v = heading_vector(index, headings);
   const double angle = std::atan2(static_cast<double>(v.y), static_cast<double>(v.x));
   return angle < 0.0 ? angle + kTwoPi : angle;
+}
+
+int GridSymmetry::apply_to_heading(int heading, int headings) const {
+  const GridVector v = apply(heading_vector(heading, headings));
+  for (int h = 0; h < headings; ++h) {
+    const GridVector u = heading_vector(h, headings);
+    if (u.x == v.x && u.y == v.y) return h;
+  }
+  throw std::logic_error(fmt::format("lattice: ({}, {}) is not a heading vector", v.x, v.y));
+}
+
+GridSymmetry GridSymmetry::inverse() const {
+  // A signed permutation matrix: its inverse is its transpose.
+  return {.xx = xx, .xy = yx, .yx = xy, .yy = yy};
+}
+
+BaseHeading base_heading_of(int heading, int headings) {
+  const GridVector target = heading_vector(heading, headings);
+  for (int b = 0; b < headings; ++b) {
+    const GridVector u = heading_vector(b, headings);
+    if (!is_base_heading(u)) continue;
+    for (const GridSymmetry& m : kSymmetries) {
+      const GridVector image = m.apply(u);
+      if (image.x == target.x && image.y == target.y) return {.base = b, .symmetry = m};
+    }
+  }
+  throw std::logic_error(fmt::format("lattice: heading {} has no base heading", heading));
 }
 
 int nearest_heading(double theta_rad, int headings) {
@@ -438,9 +433,9 @@ PrimitiveSet generate_primitives(const LatticeConfig& config, const interfaces::
   PrimitiveSet set{.config = config, .geometry = geometry, .limits = limits, .footprints = footprints};
   std::vector<std::vector<MotionPrimitive>> by_start(static_cast<std::size_t>(headings));
   for (int h = 0; h < headings; ++h) {
-    const auto [b, symmetry] = base_of(h, headings);
-    for (const MotionPrimitive& p : base[static_cast<std::size_t>(b)]) {
-      MotionPrimitive image = transformed(p, symmetry, headings);
+    const BaseHeading b = base_heading_of(h, headings);
+    for (const MotionPrimitive& p : base[static_cast<std::size_t>(b.base)]) {
+      MotionPrimitive image = transformed(p, b.symmetry, headings);
       if (config.reverse) {
         by_start[static_cast<std::size_t>(image.end_heading)].push_back(
             reversed(image, config.reverse_cost_factor, limits.max_reverse_speed_m_s, config.collision_cells_per_lattice_cell, headings));

@@ -8,6 +8,7 @@
 #include <limits>
 #include <map>
 #include <stdexcept>
+#include <tuple>
 
 #include "apple/nav/distance_transform.hpp"
 
@@ -41,11 +42,21 @@ struct LatticePlanner::Search {
   std::vector<std::vector<CellRun>> standing;  // (headings) the footprint's cells at a state
   std::vector<int> reach_cells;                // (primitives) farthest swept cell from the start, cells
   std::vector<double> clearance_cells;         // (cells) distance to the nearest blocked cell's centre
+  std::vector<std::uint64_t> blocked_bits;     // (height x words_per_row) the grid, a bit per cell
+  int words_per_row = 0;
   std::vector<std::vector<int>> ending;        // (headings) primitives by end heading
 
   // Free-space cost-to-go tables, by goal heading: cost from (dx, dy, h) to (0, 0, goal heading).
+  // For a set that maps onto itself under the grid's symmetries (a generated one), only the base
+  // headings' tables are built, at construction; a goal of another heading looks up its base
+  // heading's table at the state mapped by the inverse symmetry.
   int window = 0;  // lattice points each side
+  bool symmetric = false;
   std::map<int, std::vector<double>> free_space;
+  // The current goal's table and the map from states relative to the goal to the table's.
+  const std::vector<double>* table = nullptr;
+  GridSymmetry to_table;
+  std::vector<int> heading_to_table;  // (headings)
 
   // Per plan.
   std::vector<double> g;
@@ -75,9 +86,15 @@ struct LatticePlanner::Search {
       const int begin = cx + run.dx_begin;
       const int end = cx + run.dx_end;
       if (begin < 0 || end > grid.width) return false;
-      const std::uint8_t* cells = grid.blocked.data() + static_cast<std::size_t>(row) * static_cast<std::size_t>(grid.width);
-      for (int c = begin; c < end; ++c) {
-        if (cells[c] != 0) return false;
+      // The run's bits in the row's 64-cell words: a run of the truck's size spans one or two.
+      const std::uint64_t* words = blocked_bits.data() + static_cast<std::size_t>(row) * static_cast<std::size_t>(words_per_row);
+      const int first = begin >> 6;
+      const int last = (end - 1) >> 6;
+      for (int w = first; w <= last; ++w) {
+        std::uint64_t mask = ~std::uint64_t{0};
+        if (w == first) mask &= ~std::uint64_t{0} << (begin & 63);
+        if (w == last) mask &= ~std::uint64_t{0} >> (63 - ((end - 1) & 63));
+        if ((words[w] & mask) != 0) return false;
       }
     }
     return true;
@@ -95,10 +112,12 @@ struct LatticePlanner::Search {
     return cells_free(set.primitives[static_cast<std::size_t>(p)].swept[static_cast<std::size_t>(config.footprint)], x, y);
   }
 
-  void compute_clearance();
+  void index_grid();
+  [[nodiscard]] bool maps_onto_itself() const;
   const std::vector<double>& free_space_table(int goal_heading);
+  void select_table(int goal_heading);
   void compute_heuristic_2d(int goal_x, int goal_y);
-  [[nodiscard]] double heuristic(int state, const LatticeState& goal, const std::vector<double>& table) const;
+  [[nodiscard]] double heuristic(int state, const LatticeState& goal) const;
 };
 
 LatticePlanner::Search::Search(const PrimitiveSet& set_, const CollisionGrid& grid_, const PlannerConfig& config_)
@@ -149,10 +168,55 @@ LatticePlanner::Search::Search(const PrimitiveSet& set_, const CollisionGrid& gr
   g_stamp.assign(states, 0);
   closed_stamp.assign(states, 0);
   incons_stamp.assign(states, 0);
-  compute_clearance();
+  index_grid();
+  symmetric = maps_onto_itself();
+  if (symmetric) {
+    for (int h = 0; h < headings; ++h) {
+      if (base_heading_of(h, headings).base == h) (void)free_space_table(h);
+    }
+  }
 }
 
-void LatticePlanner::Search::compute_clearance() {
+bool LatticePlanner::Search::maps_onto_itself() const {
+  // Every primitive's image under each symmetry is a primitive of the same cost.
+  std::map<std::tuple<int, int, int, int, bool>, double> by_motion;
+  for (const MotionPrimitive& m : set.primitives) by_motion[{m.start_heading, m.end_heading, m.dx, m.dy, m.reverse}] = m.cost;
+  for (int h = 0; h < headings; ++h) {
+    const GridSymmetry symmetry = base_heading_of(h, headings).symmetry;
+    for (const MotionPrimitive& m : set.primitives) {
+      const GridVector d = symmetry.apply({m.dx, m.dy});
+      const auto image = by_motion.find({symmetry.apply_to_heading(m.start_heading, headings), symmetry.apply_to_heading(m.end_heading, headings), d.x, d.y, m.reverse});
+      if (image == by_motion.end() || std::abs(image->second - m.cost) > 1e-9 * m.cost) return false;
+    }
+  }
+  return true;
+}
+
+void LatticePlanner::Search::select_table(int goal_heading) {
+  heading_to_table.resize(static_cast<std::size_t>(headings));
+  if (symmetric) {
+    const BaseHeading b = base_heading_of(goal_heading, headings);
+    table = &free_space.at(b.base);
+    to_table = b.symmetry.inverse();
+  } else {
+    table = &free_space_table(goal_heading);
+    to_table = GridSymmetry{};
+  }
+  for (int h = 0; h < headings; ++h) heading_to_table[static_cast<std::size_t>(h)] = to_table.apply_to_heading(h, headings);
+}
+
+/// The grid's bits and clearance, after it was built or changed.
+void LatticePlanner::Search::index_grid() {
+  words_per_row = (grid.width + 63) / 64;
+  blocked_bits.assign(static_cast<std::size_t>(words_per_row) * static_cast<std::size_t>(grid.height), 0);
+  for (int y = 0; y < grid.height; ++y) {
+    for (int x = 0; x < grid.width; ++x) {
+      if (grid.blocked[static_cast<std::size_t>(x) + static_cast<std::size_t>(grid.width) * static_cast<std::size_t>(y)] != 0) {
+        blocked_bits[static_cast<std::size_t>(y) * static_cast<std::size_t>(words_per_row) + static_cast<std::size_t>(x >> 6)] |=
+            std::uint64_t{1} << (x & 63);
+      }
+    }
+  }
   std::vector<double> squared;
   squared_distance_transform(grid.blocked, grid.width, grid.height, squared);
   clearance_cells.resize(squared.size());
@@ -237,17 +301,16 @@ void LatticePlanner::Search::compute_heuristic_2d(int goal_x, int goal_y) {
   for (double& h : heuristic_2d) h /= kOctileOverEuclidean;
 }
 
-double LatticePlanner::Search::heuristic(int state, const LatticeState& goal, const std::vector<double>& table) const {
+double LatticePlanner::Search::heuristic(int state, const LatticeState& goal) const {
   const LatticeState s = state_of(state);
   double h = heuristic_2d[static_cast<std::size_t>(s.y * lattice_width + s.x)];
-  const int dx = s.x - goal.x;
-  const int dy = s.y - goal.y;
-  if (std::abs(dx) <= window && std::abs(dy) <= window) {
+  const GridVector d = to_table.apply({s.x - goal.x, s.y - goal.y});
+  if (std::abs(d.x) <= window && std::abs(d.y) <= window) {
     const int side = 2 * window + 1;
-    const std::size_t i = (static_cast<std::size_t>(dy + window) * static_cast<std::size_t>(side) + static_cast<std::size_t>(dx + window)) *
+    const std::size_t i = (static_cast<std::size_t>(d.y + window) * static_cast<std::size_t>(side) + static_cast<std::size_t>(d.x + window)) *
                               static_cast<std::size_t>(headings) +
-                          static_cast<std::size_t>(s.heading);
-    h = std::max(h, table[i]);
+                          static_cast<std::size_t>(heading_to_table[static_cast<std::size_t>(s.heading)]);
+    h = std::max(h, (*table)[i]);
   }
   return h;
 }
@@ -310,7 +373,7 @@ bool LatticePlanner::is_blocked(const LatticeState& state) const {
 }
 
 void LatticePlanner::grid_changed() {
-  search_->compute_clearance();
+  search_->index_grid();
 }
 
 PlannedPath LatticePlanner::plan(const Pose2& start_pose, const Pose2& goal_pose) {
@@ -337,7 +400,7 @@ PlannedPath LatticePlanner::plan(const Pose2& start_pose, const Pose2& goal_pose
   if (is_blocked(path.start)) return finish(PlanStatus::kStartBlocked);
   if (is_blocked(path.goal)) return finish(PlanStatus::kGoalBlocked);
 
-  const std::vector<double>& table = s.free_space_table(path.goal.heading);
+  s.select_table(path.goal.heading);
   s.compute_heuristic_2d(path.goal.x, path.goal.y);
   ++s.plan_id;
   const int start = s.index(path.start.x, path.start.y, path.start.heading);
@@ -352,7 +415,7 @@ PlannedPath LatticePlanner::plan(const Pose2& start_pose, const Pose2& goal_pose
   s.incons_list.clear();
   ++s.round_id;
   auto push = [&](int i) {
-    s.heap.push_back({g_of(i) + epsilon * s.heuristic(i, path.goal, table), i});
+    s.heap.push_back({g_of(i) + epsilon * s.heuristic(i, path.goal), i});
     std::push_heap(s.heap.begin(), s.heap.end(), std::greater<>());
   };
   push(start);
@@ -369,7 +432,7 @@ PlannedPath LatticePlanner::plan(const Pose2& start_pose, const Pose2& goal_pose
       const auto ti = static_cast<std::size_t>(top.state);
       if (s.closed_stamp[ti] == s.round_id) continue;  // a stale duplicate
       const double g_top = g_of(top.state);
-      if (top.key > g_top + epsilon * s.heuristic(top.state, path.goal, table) + 1e-9) continue;  // stale key
+      if (top.key > g_top + epsilon * s.heuristic(top.state, path.goal) + 1e-9) continue;  // stale key
       s.closed_stamp[ti] = s.round_id;
       if (++path.expansions % kClockEvery == 0 && elapsed() > s.config.time_budget_s) {
         out_of_budget = true;
@@ -406,14 +469,18 @@ PlannedPath LatticePlanner::plan(const Pose2& start_pose, const Pose2& goal_pose
     }
     if (!out_of_budget) proven_epsilon = epsilon;  // a completed round: g(goal) <= epsilon * optimum
     if (g_of(goal) < kInf) {
+      if (!found) {
+        path.first_path_seconds = elapsed();
+        path.first_path_expansions = path.expansions;
+      }
       found = true;
       // Also g(goal) over the smallest g + h still open or inconsistent, a lower bound on the
       // optimum (Likhachev et al., ARA*, NIPS 2003).
       double lower = g_of(goal);
       for (const HeapEntry& e : s.heap) {
-        if (s.closed_stamp[static_cast<std::size_t>(e.state)] != s.round_id) lower = std::min(lower, g_of(e.state) + s.heuristic(e.state, path.goal, table));
+        if (s.closed_stamp[static_cast<std::size_t>(e.state)] != s.round_id) lower = std::min(lower, g_of(e.state) + s.heuristic(e.state, path.goal));
       }
-      for (const int i : s.incons_list) lower = std::min(lower, g_of(i) + s.heuristic(i, path.goal, table));
+      for (const int i : s.incons_list) lower = std::min(lower, g_of(i) + s.heuristic(i, path.goal));
       path.epsilon = std::min(proven_epsilon, lower > 0.0 ? g_of(goal) / lower : 1.0);
     }
     if (out_of_budget || epsilon <= 1.0 || (found && path.epsilon <= 1.0 + 1e-12) || (!found && s.heap.empty())) break;

@@ -95,6 +95,27 @@ struct GridVector {
 /// The heading index nearest to `theta_rad` (any angle).
 [[nodiscard]] int nearest_heading(double theta_rad, int headings);
 
+/// One of the eight symmetries of the square grid, as the integer matrix [[xx, xy], [yx, yy]]. The
+/// generated primitive set maps onto itself under each, which planners use to share tables.
+struct GridSymmetry {
+  int xx = 1;
+  int xy = 0;
+  int yx = 0;
+  int yy = 1;
+
+  [[nodiscard]] int det() const { return xx * yy - xy * yx; }  // -1 for a reflection
+  [[nodiscard]] GridVector apply(const GridVector& v) const { return {xx * v.x + xy * v.y, yx * v.x + yy * v.y}; }
+  [[nodiscard]] int apply_to_heading(int heading, int headings) const;
+  [[nodiscard]] GridSymmetry inverse() const;
+};
+
+/// The headings from 0 to 45 degrees are the base ones; every heading is the image of one.
+struct BaseHeading {
+  int base = 0;
+  GridSymmetry symmetry;  // symmetry.apply_to_heading(base) == the heading
+};
+[[nodiscard]] BaseHeading base_heading_of(int heading, int headings);
+
 /// Generates the set for the truck (docs/nav.md, "Lattice"): per start heading, the straight
 /// primitives, for every heading change up to max_heading_change the cheapest spiral within the
 /// limits that ends on a grid point within max_turn_chord_m, the lane changes, and (reverse) each of

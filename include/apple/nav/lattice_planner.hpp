@@ -82,6 +82,8 @@ struct PlannedPath {
   double epsilon = 0.0;               // cost <= epsilon * optimal cost (1: optimal)
   int expansions = 0;                 // over all rounds
   double seconds = 0.0;               // wall time of plan()
+  double first_path_seconds = 0.0;    // when the first round found a path (its epsilon: initial_epsilon)
+  int first_path_expansions = 0;
 };
 
 /// The map-frame poses along `path` (the primitives' samples, each after the first primitive

@@ -1,0 +1,233 @@
+// apple eval plan [--scenario S] [--size WxH] [--halls N] [--queries N] [--seed N] [--budget-ms T]
+// [--loaded] [--out DIR] [--json]: the lattice planner on seeded random queries in generated
+// warehouse halls (docs/nav.md, "Lattice planner"): success, planning time, path length and
+// reversals, with the cross-hall queries apart. Writes DIR/paths.png (hall 0 from above with some
+// of its paths) and DIR/summary.json.
+
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include "apple/core/atomic_file.hpp"
+#include "apple/core/data_root.hpp"
+#include "apple/core/log.hpp"
+#include "apple/core/statistics.hpp"
+#include "apple/eval/plan_queries.hpp"
+#include "apple/nav/lattice.hpp"
+#include "apple/nav/lattice_planner.hpp"
+#include "apple/plot/line_plot.hpp"
+#include "apple/sim/warehouse.hpp"
+#include "commands.hpp"
+#include "exit_codes.hpp"
+
+namespace apple::cli {
+namespace {
+
+struct PlanOptions {
+  std::string scenario;  // empty: scenarios/warehouse.yaml under the data root
+  std::string root;
+  std::string size;      // "WxH" m; empty: the scenario's hall
+  int halls = 3;
+  int queries = 200;
+  std::uint64_t seed = 1;
+  double budget_ms = 50.0;
+  bool loaded = false;
+  std::string out = "plan_out";
+  bool json = false;
+};
+
+// The truck keeps this far from what it passes (added to every obstacle of the grid).
+constexpr double kClearance_m = 0.1;
+// Queries start and end this far apart at least; "cross-hall" ones span half the hall's length.
+constexpr double kMinQueryDistance_m = 5.0;
+
+struct QueryResult {
+  nav::PlannedPath path;
+  double straight_m = 0.0;
+  bool cross_hall = false;
+};
+
+Eigen::Vector2d parse_size(const std::string& text) {
+  double w = 0.0;
+  double h = 0.0;
+  char x = 0;
+  std::istringstream in(text);
+  if (!(in >> w >> x >> h) || x != 'x' || !in.eof() || !(w >= 22.0 && h >= 16.0 && w <= 500.0 && h <= 500.0)) {
+    throw std::invalid_argument(fmt::format("--size '{}': expected WxH in m, each in [22, 500] x [16, 500] (e.g. 50x30)", text));
+  }
+  return {w, h};
+}
+
+/// Outlines of the hall's walls, racks, columns and floor pallets as one series of closed polylines.
+plot::Series obstacle_outlines(const sim::Scenario& s) {
+  plot::Series out{.name = "walls, racks, columns, pallets"};
+  auto rectangle = [&](double cx, double cy, double hx, double hy, double theta) {
+    const double c = std::cos(theta);
+    const double sn = std::sin(theta);
+    for (const auto& [u, v] : {std::pair{-1.0, -1.0}, {1.0, -1.0}, {1.0, 1.0}, {-1.0, 1.0}, {-1.0, -1.0}}) {
+      out.x.push_back(cx + c * u * hx - sn * v * hy);
+      out.y.push_back(cy + sn * u * hx + c * v * hy);
+    }
+    out.x.push_back(std::numeric_limits<double>::quiet_NaN());
+    out.y.push_back(std::numeric_limits<double>::quiet_NaN());
+  };
+  rectangle(0.0, 0.0, 0.5 * s.hall_size_m.x(), 0.5 * s.hall_size_m.y(), 0.0);
+  for (const Eigen::Vector2d& p : s.pillars) rectangle(p.x(), p.y(), 0.2, 0.2, 0.0);
+  for (const sim::RackSpec& r : s.racks) rectangle(r.pose.x_m, r.pose.y_m, 0.5 * r.size_m.x(), 0.5 * r.size_m.y(), r.pose.theta_rad);
+  for (const sim::PalletSpec& p : s.pallets) {
+    rectangle(p.pose.x_m, p.pose.y_m, 0.5 * p.geometry.length_m, 0.5 * p.geometry.width_m, p.pose.theta_rad);
+  }
+  return out;
+}
+
+nlohmann::json figures(const std::vector<QueryResult>& results) {
+  std::vector<double> ms;
+  std::vector<double> first_ms;
+  std::vector<double> cross_first_ms;
+  std::vector<double> expansions;
+  std::vector<double> cross_ms;
+  std::vector<double> length;
+  std::vector<double> epsilon;
+  double reversals = 0.0;
+  std::map<std::string, int> statuses;
+  for (const QueryResult& r : results) {
+    ++statuses[nav::to_string(r.path.status)];
+    if (r.path.status != nav::PlanStatus::kFound) continue;
+    ms.push_back(1e3 * r.path.seconds);
+    first_ms.push_back(1e3 * r.path.first_path_seconds);
+    expansions.push_back(r.path.first_path_expansions);
+    if (r.cross_hall) {
+      cross_ms.push_back(1e3 * r.path.seconds);
+      cross_first_ms.push_back(1e3 * r.path.first_path_seconds);
+    }
+    length.push_back(r.path.length_m);
+    epsilon.push_back(r.path.epsilon);
+    reversals += r.path.reversals;
+  }
+  const double found = static_cast<double>(ms.size());
+  return {{"queries", results.size()},
+          {"found", ms.size()},
+          {"success_rate", results.empty() ? 0.0 : found / static_cast<double>(results.size())},
+          {"statuses", statuses},
+          {"time_ms_median", percentile(ms, 0.5)},
+          {"time_ms_p95", percentile(ms, 0.95)},
+          {"first_path_ms_median", percentile(first_ms, 0.5)},
+          {"first_path_ms_p95", percentile(first_ms, 0.95)},
+          {"first_path_expansions_median", percentile(expansions, 0.5)},
+          {"cross_hall_found", cross_ms.size()},
+          {"cross_hall_time_ms_median", percentile(cross_ms, 0.5)},
+          {"cross_hall_first_path_ms_median", percentile(cross_first_ms, 0.5)},
+          {"length_m_median", percentile(length, 0.5)},
+          {"epsilon_median", percentile(epsilon, 0.5)},
+          {"reversals_per_path", found > 0.0 ? reversals / found : 0.0}};
+}
+
+int run_plan(const PlanOptions& options) {
+  auto log = make_console_log();
+  const std::filesystem::path root = options.root.empty() ? data_root() : std::filesystem::path(options.root);
+  const std::filesystem::path file = options.scenario.empty() ? root / "scenarios/warehouse.yaml" : std::filesystem::path(options.scenario);
+  const sim::Scenario base = sim::load_scenario_file(file, root);
+  const Eigen::Vector2d size = options.size.empty() ? base.hall_size_m : parse_size(options.size);
+  const nav::PrimitiveSet set = nav::generate_primitives({}, {}, {}, {nav::unloaded_footprint(), nav::loaded_footprint()});
+  const nav::PlannerConfig config{.footprint = options.loaded ? 1 : 0, .time_budget_s = 1e-3 * options.budget_ms};
+  log->info("eval plan: {} halls of {:.0f} x {:.0f} m, {} queries, {} primitives, budget {:.0f} ms, {} footprint", options.halls, size.x(),
+            size.y(), options.queries, set.primitives.size(), options.budget_ms, options.loaded ? "loaded" : "unloaded");
+
+  std::vector<QueryResult> all;
+  nlohmann::json halls = nlohmann::json::array();
+  std::vector<plot::Series> picture;
+  for (int h = 0; h < options.halls; ++h) {
+    sim::Scenario hall = base;
+    hall.pillars.clear();
+    hall.racks.clear();
+    hall.pallets.clear();
+    hall.zones.clear();
+    hall.people.clear();
+    hall.goods.clear();
+    sim::generate_warehouse({.seed = options.seed + static_cast<std::uint64_t>(h), .size_m = size, .people = 0}, hall);
+    const nav::CollisionGrid grid = eval::hall_collision_grid(hall, set.collision_cell_m(), kClearance_m);
+    nav::LatticePlanner planner(set, grid, config);
+    const int count = options.queries / options.halls + (h < options.queries % options.halls ? 1 : 0);
+    const std::vector<eval::PlanQuery> queries =
+        eval::random_plan_queries(planner, grid, count, kMinQueryDistance_m, options.seed * 1000 + static_cast<std::uint64_t>(h));
+    std::vector<QueryResult> results;
+    for (const eval::PlanQuery& q : queries) {
+      QueryResult r{.path = planner.plan(q.start, q.goal), .straight_m = std::hypot(q.goal.x_m - q.start.x_m, q.goal.y_m - q.start.y_m)};
+      r.cross_hall = r.straight_m >= 0.5 * size.x();
+      results.push_back(std::move(r));
+    }
+    const nlohmann::json f = figures(results);
+    log->info("  hall {} (seed {}): {} of {} found, time median {:.1f} ms, p95 {:.1f} ms, cross-hall median {:.1f} ms", h,
+              options.seed + static_cast<std::uint64_t>(h), f["found"].get<int>(), results.size(), f["time_ms_median"].get<double>(),
+              f["time_ms_p95"].get<double>(), f["cross_hall_time_ms_median"].get<double>());
+    halls.push_back(f);
+    if (h == 0) {
+      picture.push_back(obstacle_outlines(hall));
+      int drawn = 0;
+      for (const QueryResult& r : results) {
+        if (r.path.status != nav::PlanStatus::kFound || drawn == 6) continue;
+        plot::Series s{.name = fmt::format("path {}: {:.1f} m, {} reversals, {:.0f} ms", drawn + 1, r.path.length_m, r.path.reversals,
+                                          1e3 * r.path.seconds)};
+        for (const nav::PathPoint& p : nav::path_points(r.path, set, grid)) {
+          s.x.push_back(p.pose.x_m);
+          s.y.push_back(p.pose.y_m);
+        }
+        picture.push_back(std::move(s));
+        ++drawn;
+      }
+    }
+    all.insert(all.end(), std::make_move_iterator(results.begin()), std::make_move_iterator(results.end()));
+  }
+  nlohmann::json summary = figures(all);
+  summary["halls"] = halls;
+  summary["hall_size_m"] = {size.x(), size.y()};
+  summary["seed"] = options.seed;
+  summary["budget_ms"] = options.budget_ms;
+  summary["footprint"] = options.loaded ? "loaded" : "unloaded";
+  summary["primitives"] = set.primitives.size();
+
+  const std::filesystem::path out(options.out);
+  std::filesystem::create_directories(out);
+  write_file_atomically(out / "summary.json", summary.dump(2) + "\n");
+  plot::write_line_plot_png(out / "paths.png", {.title = fmt::format("Planned paths in hall 0 ({:.0f} x {:.0f} m, seed {})", size.x(), size.y(), options.seed),
+                                                .x_label = "x [m]", .y_label = "y [m]", .series = picture, .width_px = 1200, .height_px = 800});
+  if (options.json) {
+    fmt::print("{}\n", summary.dump(2));
+  } else {
+    log->info("eval plan: {} of {} found ({:.1f} %), time median {:.1f} ms, p95 {:.1f} ms; cross-hall {} found, median {:.1f} ms; "
+              "length median {:.1f} m, {:.2f} reversals per path",
+              summary["found"].get<int>(), all.size(), 100.0 * summary["success_rate"].get<double>(), summary["time_ms_median"].get<double>(),
+              summary["time_ms_p95"].get<double>(), summary["cross_hall_found"].get<int>(), summary["cross_hall_time_ms_median"].get<double>(),
+              summary["length_m_median"].get<double>(), summary["reversals_per_path"].get<double>());
+    log->info("  wrote {}/{{summary.json, paths.png}}", out.string());
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void add_eval_plan_command(CLI::App& eval, int& exit_code) {
+  auto options = std::make_shared<PlanOptions>();
+  auto* cmd = eval.add_subcommand("plan", "The lattice planner on seeded random queries in generated warehouse halls");
+  cmd->add_option("--scenario", options->scenario, "Scenario YAML the halls start from (default: scenarios/warehouse.yaml)")->check(CLI::ExistingFile);
+  cmd->add_option("--size", options->size, "Hall size WxH in m (default: the scenario's), e.g. 50x30");
+  cmd->add_option("--halls", options->halls, "Generated halls, seeds seed .. seed + halls - 1")->check(CLI::Range(1, 100));
+  cmd->add_option("--queries", options->queries, "Queries over all halls")->check(CLI::Range(1, 100000));
+  cmd->add_option("--seed", options->seed, "Seed of the halls and the queries");
+  cmd->add_option("--budget-ms", options->budget_ms, "ARA*'s time budget per query, ms")->check(CLI::Range(1.0, 60000.0));
+  cmd->add_flag("--loaded", options->loaded, "Plan for the truck carrying a pallet (the wider footprint)");
+  cmd->add_option("--out", options->out, "Output folder (created)");
+  cmd->add_option("--root", options->root, "Folder that holds models/ and scenarios/")->check(CLI::ExistingDirectory);
+  cmd->add_flag("--json", options->json, "Print one JSON object instead of text");
+  cmd->callback([options, &exit_code] { exit_code = run_plan(*options); });
+}
+
+}  // namespace apple::cli

@@ -1,0 +1,34 @@
+#pragma once
+// The lattice planner's evaluation in generated halls (`apple eval plan`, docs/nav.md, "Lattice
+// planner"): the hall's obstacles as a collision grid, and seeded random queries between free
+// states.
+
+#include <cstdint>
+#include <vector>
+
+#include "apple/core/pose2.hpp"
+#include "apple/nav/lattice_planner.hpp"
+#include "apple/sim/scenario.hpp"
+
+namespace apple::eval {
+
+/// The obstacles the truck meets in `scenario`'s hall as built: the walls (everything outside the
+/// hall), columns, racks (their footprints) and the pallets on the floor, each grown by
+/// `margin_m`. A cell is blocked when any part of it is covered. The grid covers the hall, its
+/// origin at the hall's south-west corner (hall frame, origin at the centre). People are not in
+/// it: they move, and the safety supervisor keeps the truck away from them.
+/// Throws std::invalid_argument for a cell not > 0 or a margin < 0.
+[[nodiscard]] nav::CollisionGrid hall_collision_grid(const sim::Scenario& scenario, double cell_m, double margin_m = 0.0);
+
+struct PlanQuery {
+  Pose2 start;
+  Pose2 goal;
+};
+
+/// `count` queries between lattice states of `planner` where its footprint is free, drawn with a
+/// std::mt19937_64 seeded by `seed`; start and goal at least `min_distance_m` apart (straight).
+/// Throws std::invalid_argument if 100,000 draws find no free pair that far apart.
+[[nodiscard]] std::vector<PlanQuery> random_plan_queries(const nav::LatticePlanner& planner, const nav::CollisionGrid& grid, int count,
+                                                         double min_distance_m, std::uint64_t seed);
+
+}  // namespace apple::eval

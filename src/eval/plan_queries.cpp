@@ -1,0 +1,98 @@
+#include "apple/eval/plan_queries.hpp"
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <optional>
+#include <random>
+#include <stdexcept>
+
+namespace apple::eval {
+namespace {
+
+/// Blocks every cell of `grid` that the rectangle (centre, half extents, heading) grown by
+/// `margin` covers in part.
+void block_rectangle(nav::CollisionGrid& grid, const Eigen::Vector2d& centre, const Eigen::Vector2d& half, double theta, double margin) {
+  const double c = std::cos(theta);
+  const double s = std::sin(theta);
+  const double hx = half.x() + margin;
+  const double hy = half.y() + margin;
+  const double ex = hx * std::abs(c) + hy * std::abs(s);
+  const double ey = hx * std::abs(s) + hy * std::abs(c);
+  const double cell = grid.cell_m;
+  const double half_cell_on_axis = 0.5 * cell * (std::abs(c) + std::abs(s));
+  const Eigen::Vector2d local = centre - grid.origin_m;
+  const int x0 = std::max(0, static_cast<int>(std::floor((local.x() - ex) / cell)));
+  const int x1 = std::min(grid.width - 1, static_cast<int>(std::floor((local.x() + ex) / cell)));
+  const int y0 = std::max(0, static_cast<int>(std::floor((local.y() - ey) / cell)));
+  const int y1 = std::min(grid.height - 1, static_cast<int>(std::floor((local.y() + ey) / cell)));
+  for (int y = y0; y <= y1; ++y) {
+    for (int x = x0; x <= x1; ++x) {
+      // Separating axes: the grid's (within the bounding box) and the rectangle's.
+      const double dx = (x + 0.5) * cell - local.x();
+      const double dy = (y + 0.5) * cell - local.y();
+      if (std::abs(c * dx + s * dy) > hx + half_cell_on_axis || std::abs(-s * dx + c * dy) > hy + half_cell_on_axis) continue;
+      grid.blocked[static_cast<std::size_t>(x) + static_cast<std::size_t>(grid.width) * static_cast<std::size_t>(y)] = 1;
+    }
+  }
+}
+
+}  // namespace
+
+nav::CollisionGrid hall_collision_grid(const sim::Scenario& scenario, double cell_m, double margin_m) {
+  if (!(cell_m > 0.0) || !(margin_m >= 0.0)) {
+    throw std::invalid_argument(fmt::format("hall_collision_grid: expected a cell > 0 and a margin >= 0, got {} m and {} m", cell_m, margin_m));
+  }
+  const Eigen::Vector2d size = scenario.hall_size_m;
+  nav::CollisionGrid grid{.cell_m = cell_m,
+                          .origin_m = -0.5 * size,
+                          .width = static_cast<int>(std::ceil(size.x() / cell_m - 1e-9)),
+                          .height = static_cast<int>(std::ceil(size.y() / cell_m - 1e-9)),
+                          .blocked = {}};
+  grid.blocked.assign(static_cast<std::size_t>(grid.width) * static_cast<std::size_t>(grid.height), 0);
+  // The walls: a band of the margin inside the hall (outside it is blocked by the grid's edge).
+  if (margin_m > 0.0) {
+    block_rectangle(grid, {0.0, 0.5 * size.y()}, {0.5 * size.x(), 0.0}, 0.0, margin_m);
+    block_rectangle(grid, {0.0, -0.5 * size.y()}, {0.5 * size.x(), 0.0}, 0.0, margin_m);
+    block_rectangle(grid, {0.5 * size.x(), 0.0}, {0.0, 0.5 * size.y()}, 0.0, margin_m);
+    block_rectangle(grid, {-0.5 * size.x(), 0.0}, {0.0, 0.5 * size.y()}, 0.0, margin_m);
+  }
+  for (const Eigen::Vector2d& pillar : scenario.pillars) block_rectangle(grid, pillar, {0.2, 0.2}, 0.0, margin_m);
+  for (const sim::RackSpec& rack : scenario.racks) {
+    block_rectangle(grid, {rack.pose.x_m, rack.pose.y_m}, 0.5 * rack.size_m.head<2>(), rack.pose.theta_rad, margin_m);
+  }
+  for (const sim::PalletSpec& pallet : scenario.pallets) {
+    block_rectangle(grid, {pallet.pose.x_m, pallet.pose.y_m}, {0.5 * pallet.geometry.length_m, 0.5 * pallet.geometry.width_m},
+                    pallet.pose.theta_rad, margin_m);
+  }
+  return grid;
+}
+
+std::vector<PlanQuery> random_plan_queries(const nav::LatticePlanner& planner, const nav::CollisionGrid& grid, int count,
+                                           double min_distance_m, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> x(grid.origin_m.x(), grid.origin_m.x() + grid.width * grid.cell_m);
+  std::uniform_real_distribution<double> y(grid.origin_m.y(), grid.origin_m.y() + grid.height * grid.cell_m);
+  std::uniform_real_distribution<double> heading(-std::numbers::pi, std::numbers::pi);
+  // A random pose snapped to the lattice, kept if the footprint is free there.
+  auto draw = [&](int& attempts) {
+    while (attempts-- > 0) {
+      const nav::LatticeState s = planner.snap({.x_m = x(rng), .y_m = y(rng), .theta_rad = heading(rng)});
+      if (!planner.is_blocked(s)) return std::optional<Pose2>(planner.pose_of(s));
+    }
+    return std::optional<Pose2>();
+  };
+  std::vector<PlanQuery> queries;
+  int attempts = 100000;
+  while (static_cast<int>(queries.size()) < count) {
+    const std::optional<Pose2> a = draw(attempts);
+    const std::optional<Pose2> b = draw(attempts);
+    if (!a || !b) throw std::invalid_argument(fmt::format("random_plan_queries: no free pair {} m apart found in 100,000 draws", min_distance_m));
+    if (std::hypot(a->x_m - b->x_m, a->y_m - b->y_m) >= min_distance_m) queries.push_back({*a, *b});
+  }
+  return queries;
+}
+
+}  // namespace apple::eval
