@@ -315,24 +315,6 @@ double LatticePlanner::Search::heuristic(int state, const LatticeState& goal) co
   return h;
 }
 
-CollisionGrid collision_grid_from(const OccupancyGrid2D& grid, double cell_m, bool unknown_is_blocked) {
-  const double ratio = grid.resolution_m / cell_m;
-  const int per = static_cast<int>(std::lround(ratio));
-  if (!(cell_m > 0.0) || per < 1 || std::abs(ratio - per) > 1e-9 * ratio) {
-    throw std::invalid_argument(fmt::format("collision_grid_from: a cell of {} m does not divide the grid's {} m", cell_m, grid.resolution_m));
-  }
-  CollisionGrid out{.cell_m = cell_m, .origin_m = grid.origin_m, .width = grid.width * per, .height = grid.height * per, .blocked = {}};
-  out.blocked.assign(static_cast<std::size_t>(out.width) * static_cast<std::size_t>(out.height), 0);
-  for (int y = 0; y < out.height; ++y) {
-    for (int x = 0; x < out.width; ++x) {
-      const GridCell c = grid.at(x / per, y / per);
-      out.blocked[static_cast<std::size_t>(x) + static_cast<std::size_t>(out.width) * static_cast<std::size_t>(y)] =
-          c == GridCell::kOccupied || (c == GridCell::kUnknown && unknown_is_blocked) ? 1 : 0;
-    }
-  }
-  return out;
-}
-
 const char* to_string(PlanStatus status) {
   switch (status) {
     case PlanStatus::kFound: return "found";
