@@ -5,6 +5,7 @@ option(APPLE_BUILD_TESTS "Build the unit tests" ON)
 option(APPLE_BUILD_BENCH "Build the benchmarks (apple bench and bench/)" ON)
 option(APPLE_SANITIZERS "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(APPLE_WITH_PCL "Build the PCL baselines of the detection and localization benchmarks" OFF)
+option(APPLE_WITH_OMPL "Build the OMPL baseline of the planning benchmark" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

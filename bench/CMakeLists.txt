@@ -1,6 +1,6 @@
 # Benchmark cases, one file per benchmark, linked into `apple bench` and into apple_benchmarks.
 add_library(apple_bench STATIC bench_report.cpp benchmarks.cpp kinematics_bench.cpp detect_bench.cpp hqp_bench.cpp sim_bench.cpp
-                               warehouse_scene.cpp mission_bench.cpp nav_bench.cpp localize_bench.cpp)
+                               warehouse_scene.cpp mission_bench.cpp nav_bench.cpp localize_bench.cpp plan_bench.cpp plan_bench_setup.cpp)
 target_include_directories(apple_bench PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 # The lidar cases time the sim library's internal ray caster (src/sim/ray_caster.hpp) on a scene of
 # their own as well as through sim::World.
@@ -30,6 +30,20 @@ if(APPLE_WITH_PCL)
   target_compile_options(apple_localize_pcl PRIVATE -Wno-maybe-uninitialized)
   target_link_libraries(apple_bench PRIVATE apple_localize_pcl)
   apple_add_test(bench_localize_pcl_baseline_test SOURCES test/localize_pcl_baseline_test.cpp DEPS apple_localize_pcl apple_box_world)
+endif()
+if(APPLE_WITH_OMPL)
+  # OMPL's planners for `apple bench plan`, in a process of their own (plan_bench_setup.hpp says why).
+  find_package(ompl 1.5 REQUIRED)
+  add_executable(apple_plan_ompl plan_ompl_main.cpp plan_ompl_baseline.cpp plan_bench_setup.cpp)
+  target_include_directories(apple_plan_ompl SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
+  target_link_libraries(apple_plan_ompl PRIVATE apple::nav apple::eval apple::sim ${OMPL_LIBRARIES} nlohmann_json::nlohmann_json fmt::fmt)
+  _apple_common(apple_plan_ompl)
+  target_compile_definitions(apple_plan_ompl PRIVATE APPLE_SOURCE_ROOT="${APPLE_SOURCE_ROOT}")
+  target_compile_definitions(apple_bench PRIVATE APPLE_PLAN_OMPL_EXE="$<TARGET_FILE:apple_plan_ompl>")
+  add_dependencies(apple_bench apple_plan_ompl)
+  apple_add_test(bench_plan_ompl_baseline_test SOURCES test/plan_ompl_baseline_test.cpp plan_ompl_baseline.cpp DEPS apple::nav ${OMPL_LIBRARIES})
+  target_include_directories(bench_plan_ompl_baseline_test PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+  target_include_directories(bench_plan_ompl_baseline_test SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 endif()
 # The peers of `apple bench hqp` (hqp_peers.hpp), from sources the user provides: a folder holding
 # qpmad/ (github.com/asherikov/qpmad, with its generated include/qpmad/config.h) and lexls/

@@ -9,6 +9,7 @@ void add_sim_cases();
 void add_nav_cases();
 Report measure_mission(const RunOptions& options);
 Report measure_localize(const RunOptions& options);
+Report measure_plan(const RunOptions& options);
 
 std::vector<BenchmarkEntry> benchmark_table() {
   return {
@@ -23,6 +24,9 @@ std::vector<BenchmarkEntry> benchmark_table() {
                    "likelihood-field MCL baseline and PCL's NDT scan-to-map tracking (when built with PCL): update times, and the errors "
                    "against the truth as metrics",
        nullptr, &measure_localize},
+      {"plan", "lattice ARA* on 10 cross-hall queries of a generated 50 x 30 m warehouse: time to the first path, share solved and "
+               "path length at a 1 s budget, against OMPL 1.5's BIT*, Informed RRT* and RRT* in a Reeds-Shepp space (when built with OMPL)",
+       nullptr, &measure_plan},
   };
 }
 

@@ -3,6 +3,7 @@
 # Idempotent and non-interactive; uses sudo when not run as root.
 #   scripts/setup.sh            core dependencies
 #   scripts/setup.sh --with-pcl also PCL, the optional baseline of `apple bench detect` and `localize`
+#   scripts/setup.sh --with-ompl also OMPL, the optional baseline of `apple bench plan`
 set -euo pipefail
 
 packages=(
@@ -16,7 +17,8 @@ packages=(
 for arg in "$@"; do
   case "$arg" in
     --with-pcl) packages+=(libpcl-dev) ;;
-    *) echo "setup.sh: unknown option '$arg' (known: --with-pcl)" >&2; exit 2 ;;
+    --with-ompl) packages+=(libompl-dev) ;;
+    *) echo "setup.sh: unknown option '$arg' (known: --with-pcl, --with-ompl)" >&2; exit 2 ;;
   esac
 done
 
