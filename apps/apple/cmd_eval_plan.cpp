@@ -136,6 +136,14 @@ int run_plan(const PlanOptions& options) {
   const std::filesystem::path file = options.scenario.empty() ? root / "scenarios/warehouse.yaml" : std::filesystem::path(options.scenario);
   const sim::Scenario base = sim::load_scenario_file(file, root);
   const Eigen::Vector2d size = options.size.empty() ? base.hall_size_m : parse_size(options.size);
+  // The output folder first: an unwritable one is bad input, found before the work.
+  const std::filesystem::path out(options.out);
+  std::error_code error;
+  std::filesystem::create_directories(out, error);
+  if (error || !std::filesystem::is_directory(out)) {
+    log->error("eval plan: cannot create the output folder '{}': {}", out.string(), error ? error.message() : "not a folder");
+    return kExitUsage;
+  }
   const nav::PrimitiveSet set = nav::generate_primitives({}, {}, {}, {nav::unloaded_footprint(), nav::loaded_footprint()});
   const nav::PlannerConfig config{.footprint = options.loaded ? 1 : 0, .time_budget_s = 1e-3 * options.budget_ms};
   log->info("eval plan: {} halls of {:.0f} x {:.0f} m, {} queries, {} primitives, budget {:.0f} ms, {} footprint", options.halls, size.x(),
@@ -165,9 +173,9 @@ int run_plan(const PlanOptions& options) {
       results.push_back(std::move(r));
     }
     const nlohmann::json f = figures(results);
-    log->info("  hall {} (seed {}): {} of {} found, time median {:.1f} ms, p95 {:.1f} ms, cross-hall median {:.1f} ms", h,
-              options.seed + static_cast<std::uint64_t>(h), f["found"].get<int>(), results.size(), f["time_ms_median"].get<double>(),
-              f["time_ms_p95"].get<double>(), f["cross_hall_time_ms_median"].get<double>());
+    log->info("  hall {} (seed {}): {} of {} found, first path median {:.1f} ms (p95 {:.1f}), ARA* end median {:.1f} ms", h,
+              options.seed + static_cast<std::uint64_t>(h), f["found"].get<int>(), results.size(), f["first_path_ms_median"].get<double>(),
+              f["first_path_ms_p95"].get<double>(), f["time_ms_median"].get<double>());
     halls.push_back(f);
     if (h == 0) {
       picture.push_back(obstacle_outlines(hall));
@@ -194,18 +202,17 @@ int run_plan(const PlanOptions& options) {
   summary["footprint"] = options.loaded ? "loaded" : "unloaded";
   summary["primitives"] = set.primitives.size();
 
-  const std::filesystem::path out(options.out);
-  std::filesystem::create_directories(out);
   write_file_atomically(out / "summary.json", summary.dump(2) + "\n");
   plot::write_line_plot_png(out / "paths.png", {.title = fmt::format("Planned paths in hall 0 ({:.0f} x {:.0f} m, seed {})", size.x(), size.y(), options.seed),
                                                 .x_label = "x [m]", .y_label = "y [m]", .series = picture, .width_px = 1200, .height_px = 800});
   if (options.json) {
     fmt::print("{}\n", summary.dump(2));
   } else {
-    log->info("eval plan: {} of {} found ({:.1f} %), time median {:.1f} ms, p95 {:.1f} ms; cross-hall {} found, median {:.1f} ms; "
-              "length median {:.1f} m, {:.2f} reversals per path",
-              summary["found"].get<int>(), all.size(), 100.0 * summary["success_rate"].get<double>(), summary["time_ms_median"].get<double>(),
-              summary["time_ms_p95"].get<double>(), summary["cross_hall_found"].get<int>(), summary["cross_hall_time_ms_median"].get<double>(),
+    log->info("eval plan: {} of {} found ({:.1f} %); first path median {:.1f} ms, p95 {:.1f} ms (cross-hall: {} found, median "
+              "{:.1f} ms); ARA* end median {:.1f} ms; length median {:.1f} m, {:.2f} reversals per path",
+              summary["found"].get<int>(), all.size(), 100.0 * summary["success_rate"].get<double>(),
+              summary["first_path_ms_median"].get<double>(), summary["first_path_ms_p95"].get<double>(), summary["cross_hall_found"].get<int>(),
+              summary["cross_hall_first_path_ms_median"].get<double>(), summary["time_ms_median"].get<double>(),
               summary["length_m_median"].get<double>(), summary["reversals_per_path"].get<double>());
     log->info("  wrote {}/{{summary.json, paths.png}}", out.string());
   }
