@@ -6,20 +6,12 @@
 
 #include "apple/nav/lattice_planner.hpp"
 #include "apple/sim/scenario.hpp"
-#include "apple/sim/warehouse.hpp"
 
 namespace apple::bench {
 
 PlanBenchSetup make_plan_bench_setup() {
   const std::string root = APPLE_SOURCE_ROOT;
-  sim::Scenario hall = sim::load_scenario_file(root + "/scenarios/warehouse.yaml", root);
-  hall.pillars.clear();
-  hall.racks.clear();
-  hall.pallets.clear();
-  hall.zones.clear();
-  hall.people.clear();
-  hall.goods.clear();
-  sim::generate_warehouse({.seed = kPlanSeed, .size_m = {50.0, 30.0}, .people = 0}, hall);
+  const sim::Scenario hall = eval::generated_hall(sim::load_scenario_file(root + "/scenarios/warehouse.yaml", root), kPlanSeed, {50.0, 30.0});
   PlanBenchSetup setup{.set = nav::generate_primitives({}, {}, {}, {nav::unloaded_footprint()}), .grid = {}, .queries = {}};
   setup.grid = eval::hall_collision_grid(hall, setup.set.collision_cell_m(), 0.1);
   const nav::LatticePlanner planner(setup.set, setup.grid);

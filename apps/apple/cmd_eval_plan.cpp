@@ -24,7 +24,6 @@
 #include "apple/nav/lattice.hpp"
 #include "apple/nav/lattice_planner.hpp"
 #include "apple/plot/line_plot.hpp"
-#include "apple/sim/warehouse.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"
 
@@ -153,14 +152,7 @@ int run_plan(const PlanOptions& options) {
   nlohmann::json halls = nlohmann::json::array();
   std::vector<plot::Series> picture;
   for (int h = 0; h < options.halls; ++h) {
-    sim::Scenario hall = base;
-    hall.pillars.clear();
-    hall.racks.clear();
-    hall.pallets.clear();
-    hall.zones.clear();
-    hall.people.clear();
-    hall.goods.clear();
-    sim::generate_warehouse({.seed = options.seed + static_cast<std::uint64_t>(h), .size_m = size, .people = 0}, hall);
+    const sim::Scenario hall = eval::generated_hall(base, options.seed + static_cast<std::uint64_t>(h), size);
     const nav::CollisionGrid grid = eval::hall_collision_grid(hall, set.collision_cell_m(), kClearance_m);
     nav::LatticePlanner planner(set, grid, config);
     const int count = options.queries / options.halls + (h < options.queries % options.halls ? 1 : 0);

@@ -9,6 +9,8 @@
 #include <random>
 #include <stdexcept>
 
+#include "apple/sim/warehouse.hpp"
+
 namespace apple::eval {
 namespace {
 
@@ -40,6 +42,18 @@ void block_rectangle(nav::CollisionGrid& grid, const Eigen::Vector2d& centre, co
 }
 
 }  // namespace
+
+sim::Scenario generated_hall(const sim::Scenario& base, std::uint64_t seed, const Eigen::Vector2d& size_m) {
+  sim::Scenario hall = base;
+  hall.pillars.clear();
+  hall.racks.clear();
+  hall.pallets.clear();
+  hall.zones.clear();
+  hall.people.clear();
+  hall.goods.clear();
+  sim::generate_warehouse({.seed = seed, .size_m = size_m, .people = 0}, hall);
+  return hall;
+}
 
 nav::CollisionGrid hall_collision_grid(const sim::Scenario& scenario, double cell_m, double margin_m) {
   if (!(cell_m > 0.0) || !(margin_m >= 0.0)) {

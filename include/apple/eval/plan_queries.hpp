@@ -12,6 +12,11 @@
 
 namespace apple::eval {
 
+/// `base` with its hall replaced by a generated warehouse of `size_m` (sim::generate_warehouse with
+/// `seed` and the spec's defaults, nobody walking): its columns, racks, pallets, zones, goods and
+/// people are dropped first. The robot, the truck and the catalogue stay.
+[[nodiscard]] sim::Scenario generated_hall(const sim::Scenario& base, std::uint64_t seed, const Eigen::Vector2d& size_m);
+
 /// The obstacles the truck meets in `scenario`'s hall as built: the walls (everything outside the
 /// hall), columns, racks (their footprints) and the pallets on the floor, each grown by
 /// `margin_m`. A cell is blocked when any part of it is covered. The grid covers the hall, its
