@@ -56,7 +56,8 @@ TEST(PlanQueries, QueriesAreFreeApartSeededAndPlannable) {
   const sim::Scenario hall = warehouse(4);
   const nav::PrimitiveSet set = nav::generate_primitives({}, {}, {}, {nav::unloaded_footprint()});
   const nav::CollisionGrid grid = hall_collision_grid(hall, set.collision_cell_m(), 0.1);
-  nav::LatticePlanner planner(set, grid, {.time_budget_s = 5.0});
+  // A budget no run reaches: every ARA* round completes, so the outcome does not depend on the clock.
+  nav::LatticePlanner planner(set, grid, {.time_budget_s = 600.0});
   const std::vector<PlanQuery> queries = random_plan_queries(planner, grid, 12, 5.0, 9);
   ASSERT_EQ(queries.size(), 12u);
   const std::vector<PlanQuery> again = random_plan_queries(planner, grid, 12, 5.0, 9);
