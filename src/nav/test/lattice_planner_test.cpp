@@ -161,7 +161,8 @@ TEST(LatticePlanner, AnInflatedRoundIsWithinItsEpsilonOfTheOptimum) {
   const CollisionGrid grid = hall(20.0, 10.0, {{6.0, 0.0, 7.0, 6.5}, {12.0, 3.5, 13.0, 10.0}});
   const Pose2 start{.x_m = 2.0, .y_m = 2.0, .theta_rad = 0.0};
   const Pose2 goal{.x_m = 17.0, .y_m = 6.5, .theta_rad = 1.5707963267948966};
-  LatticePlanner greedy(primitive_set(), grid, {.initial_epsilon = 3.0, .max_expansions = 400});
+  // Bounded by expansions, not by the clock (a budget no run reaches).
+  LatticePlanner greedy(primitive_set(), grid, {.time_budget_s = 600.0, .initial_epsilon = 3.0, .max_expansions = 400});
   const PlannedPath first = greedy.plan(start, goal);
   LatticePlanner optimal(primitive_set(), grid, kOptimal);
   const PlannedPath best = optimal.plan(start, goal);
