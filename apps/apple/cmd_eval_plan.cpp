@@ -49,6 +49,7 @@ constexpr double kClearance_m = 0.1;
 constexpr double kMinQueryDistance_m = 5.0;
 
 struct QueryResult {
+  eval::PlanQuery query;
   nav::PlannedPath path;
   double straight_m = 0.0;
   bool cross_hall = false;
@@ -160,11 +161,23 @@ int run_plan(const PlanOptions& options) {
         eval::random_plan_queries(planner, grid, count, kMinQueryDistance_m, options.seed * 1000 + static_cast<std::uint64_t>(h));
     std::vector<QueryResult> results;
     for (const eval::PlanQuery& q : queries) {
-      QueryResult r{.path = planner.plan(q.start, q.goal), .straight_m = std::hypot(q.goal.x_m - q.start.x_m, q.goal.y_m - q.start.y_m)};
+      QueryResult r{.query = q, .path = planner.plan(q.start, q.goal), .straight_m = std::hypot(q.goal.x_m - q.start.x_m, q.goal.y_m - q.start.y_m)};
       r.cross_hall = r.straight_m >= 0.5 * size.x();
       results.push_back(std::move(r));
     }
-    const nlohmann::json f = figures(results);
+    nlohmann::json f = figures(results);
+    // Every query without a path, with its reason, so that it can be replayed.
+    nlohmann::json failures = nlohmann::json::array();
+    for (const QueryResult& r : results) {
+      if (r.path.status == nav::PlanStatus::kFound) continue;
+      const Pose2& a = r.query.start;
+      const Pose2& b = r.query.goal;
+      failures.push_back({{"status", nav::to_string(r.path.status)},
+                          {"start", {a.x_m, a.y_m, a.theta_rad}},
+                          {"goal", {b.x_m, b.y_m, b.theta_rad}},
+                          {"expansions", r.path.expansions}});
+    }
+    f["failures"] = failures;
     log->info("  hall {} (seed {}): {} of {} found, first path median {:.1f} ms (p95 {:.1f}), ARA* end median {:.1f} ms", h,
               options.seed + static_cast<std::uint64_t>(h), f["found"].get<int>(), results.size(), f["first_path_ms_median"].get<double>(),
               f["first_path_ms_p95"].get<double>(), f["time_ms_median"].get<double>());
