@@ -33,7 +33,7 @@ struct PlannerConfig {
   double initial_epsilon = 3.0;    // heuristic inflation of the first round (the authors' ARA*)
   double epsilon_step = 0.2;       // lowered by this after each round, down to 1 (optimal)
   int max_expansions = 2000000;    // a bound on the work whatever the clock says
-  double heuristic_window_m = 6.0; // half-width of the free-space cost table around the goal
+  double heuristic_window_m = 10.0; // half-width of the free-space cost table around the goal
 };
 
 enum class [[nodiscard]] PlanStatus : std::uint8_t {
