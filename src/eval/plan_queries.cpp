@@ -17,28 +17,12 @@ namespace {
 /// Blocks every cell of `grid` that the rectangle (centre, half extents, heading) grown by
 /// `margin` covers in part.
 void block_rectangle(nav::CollisionGrid& grid, const Eigen::Vector2d& centre, const Eigen::Vector2d& half, double theta, double margin) {
-  const double c = std::cos(theta);
-  const double s = std::sin(theta);
-  const double hx = half.x() + margin;
-  const double hy = half.y() + margin;
-  const double ex = hx * std::abs(c) + hy * std::abs(s);
-  const double ey = hx * std::abs(s) + hy * std::abs(c);
-  const double cell = grid.cell_m;
-  const double half_cell_on_axis = 0.5 * cell * (std::abs(c) + std::abs(s));
-  const Eigen::Vector2d local = centre - grid.origin_m;
-  const int x0 = std::max(0, static_cast<int>(std::floor((local.x() - ex) / cell)));
-  const int x1 = std::min(grid.width - 1, static_cast<int>(std::floor((local.x() + ex) / cell)));
-  const int y0 = std::max(0, static_cast<int>(std::floor((local.y() - ey) / cell)));
-  const int y1 = std::min(grid.height - 1, static_cast<int>(std::floor((local.y() + ey) / cell)));
-  for (int y = y0; y <= y1; ++y) {
-    for (int x = x0; x <= x1; ++x) {
-      // Separating axes: the grid's (within the bounding box) and the rectangle's.
-      const double dx = (x + 0.5) * cell - local.x();
-      const double dy = (y + 0.5) * cell - local.y();
-      if (std::abs(c * dx + s * dy) > hx + half_cell_on_axis || std::abs(-s * dx + c * dy) > hy + half_cell_on_axis) continue;
+  (void)nav::for_each_covered_cell(grid.cell_m, centre - grid.origin_m, half + Eigen::Vector2d::Constant(margin), theta, [&](int x, int y) {
+    if (x >= 0 && y >= 0 && x < grid.width && y < grid.height) {
       grid.blocked[static_cast<std::size_t>(x) + static_cast<std::size_t>(grid.width) * static_cast<std::size_t>(y)] = 1;
     }
-  }
+    return true;
+  });
 }
 
 }  // namespace

@@ -28,31 +28,18 @@ CollisionGrid collision_grid_from(const OccupancyGrid2D& grid, double cell_m, bo
 bool footprint_blocked(const CollisionGrid& grid, const Footprint& footprint, const Pose2& pose) {
   const double c = std::cos(pose.theta_rad);
   const double s = std::sin(pose.theta_rad);
-  const double cell = grid.cell_m;
-  const double half_cell_on_axis = 0.5 * cell * (std::abs(c) + std::abs(s));
   for (const Rectangle& r : footprint.parts) {
-    const double hx = 0.5 * (r.x_max_m - r.x_min_m);
-    const double hy = 0.5 * (r.y_max_m - r.y_min_m);
+    const Eigen::Vector2d half(0.5 * (r.x_max_m - r.x_min_m), 0.5 * (r.y_max_m - r.y_min_m));
     const double lx = 0.5 * (r.x_max_m + r.x_min_m);
     const double ly = 0.5 * (r.y_max_m + r.y_min_m);
-    // The rectangle's centre in the grid's frame, and its bounding box's half extents.
-    const double cx = pose.x_m - grid.origin_m.x() + c * lx - s * ly;
-    const double cy = pose.y_m - grid.origin_m.y() + s * lx + c * ly;
-    const double ex = hx * std::abs(c) + hy * std::abs(s);
-    const double ey = hx * std::abs(s) + hy * std::abs(c);
-    const int x0 = static_cast<int>(std::floor((cx - ex) / cell));
-    const int x1 = static_cast<int>(std::floor((cx + ex) / cell));
-    const int y0 = static_cast<int>(std::floor((cy - ey) / cell));
-    const int y1 = static_cast<int>(std::floor((cy + ey) / cell));
-    if (x0 < 0 || y0 < 0 || x1 >= grid.width || y1 >= grid.height) return true;
-    for (int y = y0; y <= y1; ++y) {
-      for (int x = x0; x <= x1; ++x) {
-        const double dx = (x + 0.5) * cell - cx;
-        const double dy = (y + 0.5) * cell - cy;
-        if (std::abs(c * dx + s * dy) > hx + half_cell_on_axis || std::abs(-s * dx + c * dy) > hy + half_cell_on_axis) continue;
-        if (grid.blocked[static_cast<std::size_t>(x) + static_cast<std::size_t>(grid.width) * static_cast<std::size_t>(y)] != 0) return true;
-      }
-    }
+    // The rectangle's centre in the grid's frame.
+    const Eigen::Vector2d centre(pose.x_m - grid.origin_m.x() + c * lx - s * ly, pose.y_m - grid.origin_m.y() + s * lx + c * ly);
+    const CellBounds b = rectangle_cell_bounds(grid.cell_m, centre, half, pose.theta_rad);
+    if (b.x0 < 0 || b.y0 < 0 || b.x1 >= grid.width || b.y1 >= grid.height) return true;
+    const bool free = for_each_covered_cell(grid.cell_m, centre, half, pose.theta_rad, [&](int x, int y) {
+      return grid.blocked[static_cast<std::size_t>(x) + static_cast<std::size_t>(grid.width) * static_cast<std::size_t>(y)] == 0;
+    });
+    if (!free) return true;
   }
   return false;
 }

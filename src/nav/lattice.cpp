@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "apple/core/pose2.hpp"
+#include "apple/nav/collision_grid.hpp"
 #include "apple/nav/curvature_spiral.hpp"
 
 namespace apple::nav {
@@ -300,35 +301,19 @@ std::vector<CellRun> swept_cells(const std::vector<PrimitiveSample>& samples, co
   const int width = static_cast<int>(std::ceil((x_high + reach) / cell_m)) - ix0 + 1;
   const int height = static_cast<int>(std::ceil((y_high + reach) / cell_m)) - iy0 + 1;
   std::vector<std::uint8_t> marked(static_cast<std::size_t>(width) * static_cast<std::size_t>(height), 0);
-  const double half_cell = 0.5 * cell_m;
   for (const PrimitiveSample& p : dense) {
     const double c = std::cos(p.theta_rad);
     const double s = std::sin(p.theta_rad);
     for (const Rectangle& r : footprint.parts) {
-      // The rectangle grown by the margin, as centre, half extents and axes u, v.
-      const double hx = 0.5 * (r.x_max_m - r.x_min_m) + margin;
-      const double hy = 0.5 * (r.y_max_m - r.y_min_m) + margin;
+      // The rectangle grown by the margin.
+      const Eigen::Vector2d half(0.5 * (r.x_max_m - r.x_min_m) + margin, 0.5 * (r.y_max_m - r.y_min_m) + margin);
       const double lx = 0.5 * (r.x_max_m + r.x_min_m);
       const double ly = 0.5 * (r.y_max_m + r.y_min_m);
-      const double cx = p.x_m + c * lx - s * ly;
-      const double cy = p.y_m + s * lx + c * ly;
-      const double ex = hx * std::abs(c) + hy * std::abs(s);  // half extents of its bounding box
-      const double ey = hx * std::abs(s) + hy * std::abs(c);
-      const int jx0 = static_cast<int>(std::floor((cx - ex) / cell_m));
-      const int jx1 = static_cast<int>(std::floor((cx + ex) / cell_m));
-      const int jy0 = static_cast<int>(std::floor((cy - ey) / cell_m));
-      const int jy1 = static_cast<int>(std::floor((cy + ey) / cell_m));
-      const double cell_on_axis = half_cell * (std::abs(c) + std::abs(s));
-      for (int jy = jy0; jy <= jy1; ++jy) {
-        for (int jx = jx0; jx <= jx1; ++jx) {
-          // Separating axes: the grid's (inside the bounding box already) and the rectangle's.
-          const double dx = (jx + 0.5) * cell_m - cx;
-          const double dy = (jy + 0.5) * cell_m - cy;
-          if (std::abs(c * dx + s * dy) > hx + cell_on_axis) continue;
-          if (std::abs(-s * dx + c * dy) > hy + cell_on_axis) continue;
-          marked[static_cast<std::size_t>(jx - ix0) + static_cast<std::size_t>(width) * static_cast<std::size_t>(jy - iy0)] = 1;
-        }
-      }
+      const Eigen::Vector2d centre(p.x_m + c * lx - s * ly, p.y_m + s * lx + c * ly);
+      (void)for_each_covered_cell(cell_m, centre, half, p.theta_rad, [&](int jx, int jy) {
+        marked[static_cast<std::size_t>(jx - ix0) + static_cast<std::size_t>(width) * static_cast<std::size_t>(jy - iy0)] = 1;
+        return true;
+      });
     }
   }
   std::vector<CellRun> runs;
