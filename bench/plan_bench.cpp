@@ -54,7 +54,7 @@ std::vector<CaseResult> ompl_rows() {
 
 Report measure_plan(const RunOptions& /*options: one plan per query and planner*/) {
   const PlanBenchSetup setup = make_plan_bench_setup();
-  nav::LatticePlanner planner(setup.set, setup.grid, {.time_budget_s = kPlanBudget_s});
+  nav::LatticePlanner planner(*setup.set, setup.grid, {.time_budget_s = kPlanBudget_s}, setup.costs);
   Report report{.bench = "plan", .machine = machine_description(), .cases = {}};
   std::vector<double> first_s;
   std::vector<double> length_m;

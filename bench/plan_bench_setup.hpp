@@ -4,10 +4,12 @@
 // orocos-kdl (the kinematics bench's baseline) both export Eigen template instances, and in one
 // process OMPL's calls bind to KDL's, which crashes (docs/nav.md, "Lattice planner").
 
+#include <memory>
 #include <vector>
 
 #include "apple/eval/plan_queries.hpp"
 #include "apple/nav/collision_grid.hpp"
+#include "apple/nav/free_space_costs.hpp"
 #include "apple/nav/lattice.hpp"
 
 namespace apple::bench {
@@ -18,7 +20,9 @@ inline constexpr double kPlanCrossHall_m = 25.0;  // half the hall's length, str
 inline constexpr std::uint64_t kPlanSeed = 1;
 
 struct PlanBenchSetup {
-  nav::PrimitiveSet set;
+  // On the heap so that its address, which `costs` holds, survives the setup being moved.
+  std::unique_ptr<const nav::PrimitiveSet> set;
+  std::shared_ptr<const nav::FreeSpaceCosts> costs;  // of `set`, for every planner of the bench
   nav::CollisionGrid grid;
   std::vector<eval::PlanQuery> queries;
   double turning_radius_m = 0.0;  // the tightest any primitive turns, for OMPL's Reeds-Shepp space

@@ -22,7 +22,7 @@ int main() {
       nlohmann::json length = nlohmann::json::array();
       int solved = 0;
       for (const apple::eval::PlanQuery& q : setup.queries) {
-        const OmplResult r = plan_with_ompl(setup.grid, setup.set.footprints[0],
+        const OmplResult r = plan_with_ompl(setup.grid, setup.set->footprints[0],
                                             {.start = q.start, .goal = q.goal, .budget_s = kPlanBudget_s, .turning_radius_m = setup.turning_radius_m}, which);
         if (!r.solved) continue;
         ++solved;

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <memory>
 #include <sstream>
 
 #include "apple/core/atomic_file.hpp"
@@ -146,6 +147,8 @@ int run_plan(const PlanOptions& options) {
   }
   const nav::PrimitiveSet set = nav::generate_primitives({}, {}, {}, {nav::unloaded_footprint(), nav::loaded_footprint()});
   const nav::PlannerConfig config{.footprint = options.loaded ? 1 : 0, .time_budget_s = 1e-3 * options.budget_ms};
+  // The free-space cost tables depend on the primitives only: built once for every hall.
+  const auto costs = std::make_shared<const nav::FreeSpaceCosts>(set);
   log->info("eval plan: {} halls of {:.0f} x {:.0f} m, {} queries, {} primitives, budget {:.0f} ms, {} footprint", options.halls, size.x(),
             size.y(), options.queries, set.primitives.size(), options.budget_ms, options.loaded ? "loaded" : "unloaded");
 
@@ -155,7 +158,7 @@ int run_plan(const PlanOptions& options) {
   for (int h = 0; h < options.halls; ++h) {
     const sim::Scenario hall = eval::generated_hall(base, options.seed + static_cast<std::uint64_t>(h), size);
     const nav::CollisionGrid grid = eval::hall_collision_grid(hall, set.collision_cell_m(), kClearance_m);
-    nav::LatticePlanner planner(set, grid, config);
+    nav::LatticePlanner planner(set, grid, config, costs);
     const int count = options.queries / options.halls + (h < options.queries % options.halls ? 1 : 0);
     const std::vector<eval::PlanQuery> queries =
         eval::random_plan_queries(planner, grid, count, kMinQueryDistance_m, options.seed * 1000 + static_cast<std::uint64_t>(h));

@@ -5,7 +5,7 @@
 apple_add_library(nav
   SOURCES tricycle.cpp particles.cpp pure_pursuit.cpp scan_points.cpp ndt_gaussian.cpp ndt_map.cpp scan_ndt.cpp
           occupancy_grid.cpp ndt_map_io.cpp ndt_registration.cpp ndt_mapper.cpp ndt_mcl.cpp distance_transform.cpp
-          likelihood_field.cpp likelihood_field_mcl.cpp footprint.cpp curvature_spiral.cpp lattice.cpp lattice_io.cpp collision_grid.cpp lattice_planner.cpp
+          likelihood_field.cpp likelihood_field_mcl.cpp footprint.cpp curvature_spiral.cpp lattice.cpp lattice_io.cpp collision_grid.cpp free_space_costs.cpp lattice_planner.cpp
   DEPS apple::core apple::interfaces
   PRIVATE_DEPS apple::perception fmt::fmt nlohmann_json::nlohmann_json)
 

@@ -6,9 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <map>
 #include <stdexcept>
-#include <tuple>
 
 #include "apple/nav/distance_transform.hpp"
 
@@ -30,7 +28,7 @@ struct HeapEntry {
 }  // namespace
 
 struct LatticePlanner::Search {
-  Search(const PrimitiveSet& set_, const CollisionGrid& grid_, const PlannerConfig& config_);
+  Search(const PrimitiveSet& set_, const CollisionGrid& grid_, const PlannerConfig& config_, std::shared_ptr<const FreeSpaceCosts> costs_);
 
   const PrimitiveSet& set;
   const CollisionGrid& grid;
@@ -44,19 +42,8 @@ struct LatticePlanner::Search {
   std::vector<double> clearance_cells;         // (cells) distance to the nearest blocked cell's centre
   std::vector<std::uint64_t> blocked_bits;     // (height x words_per_row) the grid, a bit per cell
   int words_per_row = 0;
-  std::vector<std::vector<int>> ending;        // (headings) primitives by end heading
-
-  // Free-space cost-to-go tables, by goal heading: cost from (dx, dy, h) to (0, 0, goal heading).
-  // For a set that maps onto itself under the grid's symmetries (a generated one), only the base
-  // headings' tables are built, at construction; a goal of another heading looks up its base
-  // heading's table at the state mapped by the inverse symmetry.
-  int window = 0;  // lattice points each side
-  bool symmetric = false;
-  std::map<int, std::vector<double>> free_space;
-  // The current goal's table and the map from states relative to the goal to the table's.
-  const std::vector<double>* table = nullptr;
-  GridSymmetry to_table;
-  std::vector<int> heading_to_table;  // (headings)
+  std::shared_ptr<const FreeSpaceCosts> costs;
+  FreeSpaceCosts::ToGoal to_goal;              // the current goal's free-space costs
 
   // Per plan.
   std::vector<double> g;
@@ -113,15 +100,13 @@ struct LatticePlanner::Search {
   }
 
   void index_grid();
-  [[nodiscard]] bool maps_onto_itself() const;
-  const std::vector<double>& free_space_table(int goal_heading);
-  void select_table(int goal_heading);
   void compute_heuristic_2d(int goal_x, int goal_y);
   [[nodiscard]] double heuristic(int state, const LatticeState& goal) const;
 };
 
-LatticePlanner::Search::Search(const PrimitiveSet& set_, const CollisionGrid& grid_, const PlannerConfig& config_)
-    : set(set_), grid(grid_), config(config_) {
+LatticePlanner::Search::Search(const PrimitiveSet& set_, const CollisionGrid& grid_, const PlannerConfig& config_,
+                               std::shared_ptr<const FreeSpaceCosts> costs_)
+    : set(set_), grid(grid_), config(config_), costs(std::move(costs_)) {
   const double cell = set.collision_cell_m();
   if (std::abs(grid.cell_m - cell) > 1e-9 * cell) {
     throw std::invalid_argument(fmt::format("LatticePlanner: the grid's cells are {} m, the primitive set's collision cells {} m", grid.cell_m, cell));
@@ -132,13 +117,12 @@ LatticePlanner::Search::Search(const PrimitiveSet& set_, const CollisionGrid& gr
   if (config.footprint < 0 || config.footprint >= static_cast<int>(set.footprints.size())) {
     throw std::invalid_argument(fmt::format("LatticePlanner: footprint {} of a set with {}", config.footprint, set.footprints.size()));
   }
-  if (!(config.initial_epsilon >= 1.0) || !(config.epsilon_step > 0.0) || !(config.time_budget_s > 0.0) || config.max_expansions < 1 ||
-      !(config.heuristic_window_m >= 0.0)) {
+  if (!(config.initial_epsilon >= 1.0) || !(config.epsilon_step > 0.0) || !(config.time_budget_s > 0.0) || config.max_expansions < 1) {
     throw std::invalid_argument(fmt::format(
-        "PlannerConfig: expected initial_epsilon >= 1, epsilon_step > 0, time_budget_s > 0, max_expansions >= 1, "
-        "heuristic_window_m >= 0; got {}, {}, {}, {}, {}",
-        config.initial_epsilon, config.epsilon_step, config.time_budget_s, config.max_expansions, config.heuristic_window_m));
+        "PlannerConfig: expected initial_epsilon >= 1, epsilon_step > 0, time_budget_s > 0, max_expansions >= 1; got {}, {}, {}, {}",
+        config.initial_epsilon, config.epsilon_step, config.time_budget_s, config.max_expansions));
   }
+  if (costs != nullptr && &costs->set() != &set) throw std::invalid_argument("LatticePlanner: the free-space costs are of another primitive set");
   k = set.config.collision_cells_per_lattice_cell;
   headings = set.config.headings;
   lattice_width = grid.width / k + 1;
@@ -147,10 +131,7 @@ LatticePlanner::Search::Search(const PrimitiveSet& set_, const CollisionGrid& gr
   for (int h = 0; h < headings; ++h) {
     standing.push_back(swept_cells({PrimitiveSample{.theta_rad = heading_angle_rad(h, headings)}}, footprint, cell));
   }
-  ending.resize(static_cast<std::size_t>(headings));
-  for (std::size_t p = 0; p < set.primitives.size(); ++p) {
-    const MotionPrimitive& m = set.primitives[p];
-    ending[static_cast<std::size_t>(m.end_heading)].push_back(static_cast<int>(p));
+  for (const MotionPrimitive& m : set.primitives) {
     int reach = 0;
     for (const CellRun& run : m.swept[static_cast<std::size_t>(config.footprint)]) {
       // Cell centres relative to the start corner, in cells.
@@ -160,7 +141,6 @@ LatticePlanner::Search::Search(const PrimitiveSet& set_, const CollisionGrid& gr
     }
     reach_cells.push_back(reach);
   }
-  window = static_cast<int>(std::ceil(config.heuristic_window_m / set.config.resolution_m));
   const std::size_t states = static_cast<std::size_t>(lattice_width) * static_cast<std::size_t>(lattice_height) * static_cast<std::size_t>(headings);
   g.assign(states, kInf);
   parent.assign(states, -1);
@@ -169,40 +149,7 @@ LatticePlanner::Search::Search(const PrimitiveSet& set_, const CollisionGrid& gr
   closed_stamp.assign(states, 0);
   incons_stamp.assign(states, 0);
   index_grid();
-  symmetric = maps_onto_itself();
-  if (symmetric) {
-    for (int h = 0; h < headings; ++h) {
-      if (base_heading_of(h, headings).base == h) (void)free_space_table(h);
-    }
-  }
-}
-
-bool LatticePlanner::Search::maps_onto_itself() const {
-  // Every primitive's image under each symmetry is a primitive of the same cost.
-  std::map<std::tuple<int, int, int, int, bool>, double> by_motion;
-  for (const MotionPrimitive& m : set.primitives) by_motion[{m.start_heading, m.end_heading, m.dx, m.dy, m.reverse}] = m.cost;
-  for (int h = 0; h < headings; ++h) {
-    const GridSymmetry symmetry = base_heading_of(h, headings).symmetry;
-    for (const MotionPrimitive& m : set.primitives) {
-      const GridVector d = symmetry.apply({m.dx, m.dy});
-      const auto image = by_motion.find({symmetry.apply_to_heading(m.start_heading, headings), symmetry.apply_to_heading(m.end_heading, headings), d.x, d.y, m.reverse});
-      if (image == by_motion.end() || std::abs(image->second - m.cost) > 1e-9 * m.cost) return false;
-    }
-  }
-  return true;
-}
-
-void LatticePlanner::Search::select_table(int goal_heading) {
-  heading_to_table.resize(static_cast<std::size_t>(headings));
-  if (symmetric) {
-    const BaseHeading b = base_heading_of(goal_heading, headings);
-    table = &free_space.at(b.base);
-    to_table = b.symmetry.inverse();
-  } else {
-    table = &free_space_table(goal_heading);
-    to_table = GridSymmetry{};
-  }
-  for (int h = 0; h < headings; ++h) heading_to_table[static_cast<std::size_t>(h)] = to_table.apply_to_heading(h, headings);
+  if (costs == nullptr) costs = std::make_shared<const FreeSpaceCosts>(set);
 }
 
 /// The grid's bits and clearance, after it was built or changed.
@@ -229,40 +176,6 @@ void LatticePlanner::Search::index_grid() {
       c = std::min(c, border);
     }
   }
-}
-
-const std::vector<double>& LatticePlanner::Search::free_space_table(int goal_heading) {
-  const auto found = free_space.find(goal_heading);
-  if (found != free_space.end()) return found->second;
-  // Backward Dijkstra from (0, 0, goal_heading) over the window, no obstacles.
-  const int side = 2 * window + 1;
-  std::vector<double> cost(static_cast<std::size_t>(side) * static_cast<std::size_t>(side) * static_cast<std::size_t>(headings), kInf);
-  auto at = [&](int dx, int dy, int h) { return (static_cast<std::size_t>(dy + window) * static_cast<std::size_t>(side) + static_cast<std::size_t>(dx + window)) * static_cast<std::size_t>(headings) + static_cast<std::size_t>(h); };
-  std::vector<HeapEntry> open{{0.0, static_cast<int>(at(0, 0, goal_heading))}};
-  cost[at(0, 0, goal_heading)] = 0.0;
-  while (!open.empty()) {
-    std::pop_heap(open.begin(), open.end(), std::greater<>());
-    const HeapEntry e = open.back();
-    open.pop_back();
-    if (e.key > cost[static_cast<std::size_t>(e.state)]) continue;
-    const int h = e.state % headings;
-    const int dx = (e.state / headings) % side - window;
-    const int dy = e.state / headings / side - window;
-    for (const int p : ending[static_cast<std::size_t>(h)]) {
-      const MotionPrimitive& m = set.primitives[static_cast<std::size_t>(p)];
-      const int px = dx - m.dx;
-      const int py = dy - m.dy;
-      if (std::abs(px) > window || std::abs(py) > window) continue;
-      const std::size_t i = at(px, py, m.start_heading);
-      const double c = e.key + m.cost;
-      if (c < cost[i]) {
-        cost[i] = c;
-        open.push_back({c, static_cast<int>(i)});
-        std::push_heap(open.begin(), open.end(), std::greater<>());
-      }
-    }
-  }
-  return free_space.emplace(goal_heading, std::move(cost)).first->second;
 }
 
 void LatticePlanner::Search::compute_heuristic_2d(int goal_x, int goal_y) {
@@ -303,16 +216,7 @@ void LatticePlanner::Search::compute_heuristic_2d(int goal_x, int goal_y) {
 
 double LatticePlanner::Search::heuristic(int state, const LatticeState& goal) const {
   const LatticeState s = state_of(state);
-  double h = heuristic_2d[static_cast<std::size_t>(s.y * lattice_width + s.x)];
-  const GridVector d = to_table.apply({s.x - goal.x, s.y - goal.y});
-  if (std::abs(d.x) <= window && std::abs(d.y) <= window) {
-    const int side = 2 * window + 1;
-    const std::size_t i = (static_cast<std::size_t>(d.y + window) * static_cast<std::size_t>(side) + static_cast<std::size_t>(d.x + window)) *
-                              static_cast<std::size_t>(headings) +
-                          static_cast<std::size_t>(heading_to_table[static_cast<std::size_t>(s.heading)]);
-    h = std::max(h, (*table)[i]);
-  }
-  return h;
+  return std::max(heuristic_2d[static_cast<std::size_t>(s.y * lattice_width + s.x)], to_goal.cost(s.x - goal.x, s.y - goal.y, s.heading));
 }
 
 const char* to_string(PlanStatus status) {
@@ -328,8 +232,9 @@ const char* to_string(PlanStatus status) {
   return "unknown";
 }
 
-LatticePlanner::LatticePlanner(const PrimitiveSet& set, const CollisionGrid& grid, const PlannerConfig& config)
-    : search_(std::make_unique<Search>(set, grid, config)) {}
+LatticePlanner::LatticePlanner(const PrimitiveSet& set, const CollisionGrid& grid, const PlannerConfig& config,
+                               std::shared_ptr<const FreeSpaceCosts> costs)
+    : search_(std::make_unique<Search>(set, grid, config, std::move(costs))) {}
 LatticePlanner::~LatticePlanner() = default;
 LatticePlanner::LatticePlanner(LatticePlanner&&) noexcept = default;
 LatticePlanner& LatticePlanner::operator=(LatticePlanner&&) noexcept = default;
@@ -382,7 +287,7 @@ PlannedPath LatticePlanner::plan(const Pose2& start_pose, const Pose2& goal_pose
   if (is_blocked(path.start)) return finish(PlanStatus::kStartBlocked);
   if (is_blocked(path.goal)) return finish(PlanStatus::kGoalBlocked);
 
-  s.select_table(path.goal.heading);
+  s.to_goal = s.costs->to_goal(path.goal.heading);
   s.compute_heuristic_2d(path.goal.x, path.goal.y);
   ++s.plan_id;
   const int start = s.index(path.start.x, path.start.y, path.start.heading);

@@ -16,6 +16,7 @@
 
 #include "apple/core/pose2.hpp"
 #include "apple/nav/collision_grid.hpp"
+#include "apple/nav/free_space_costs.hpp"
 #include "apple/nav/lattice.hpp"
 
 namespace apple::nav {
@@ -33,7 +34,6 @@ struct PlannerConfig {
   double initial_epsilon = 3.0;    // heuristic inflation of the first round (the authors' ARA*)
   double epsilon_step = 0.2;       // lowered by this after each round, down to 1 (optimal)
   int max_expansions = 2000000;    // a bound on the work whatever the clock says
-  double heuristic_window_m = 10.0; // half-width of the free-space cost table around the goal
 };
 
 enum class [[nodiscard]] PlanStatus : std::uint8_t {
@@ -74,12 +74,16 @@ struct PathPoint {
 [[nodiscard]] std::vector<PathPoint> path_points(const PlannedPath& path, const PrimitiveSet& set, const CollisionGrid& grid);
 
 /// Plans on one collision grid. Model / workspace: the set and the grid are held by reference
-/// and must outlive the planner; plan() reuses the search's buffers and the heuristic tables.
+/// and must outlive the planner; plan() reuses the search's buffers.
 class LatticePlanner {
  public:
-  /// Throws std::invalid_argument if the grid's cell is not the set's collision cell, the
-  /// footprint index is out of range or the configuration is out of range.
-  LatticePlanner(const PrimitiveSet& set, const CollisionGrid& grid, const PlannerConfig& config = {});
+  /// `costs`: the free-space cost tables of `set` (free_space_costs.hpp), shared by the planners
+  /// of several grids (a shared_ptr because they outlive any one planner); null builds them here
+  /// with the default 10 m window (0.4 s). Throws std::invalid_argument if the grid's cell is not
+  /// the set's collision cell, the costs are of another set, the footprint index is out of range
+  /// or the configuration is out of range.
+  LatticePlanner(const PrimitiveSet& set, const CollisionGrid& grid, const PlannerConfig& config = {},
+                 std::shared_ptr<const FreeSpaceCosts> costs = nullptr);
   ~LatticePlanner();
   LatticePlanner(LatticePlanner&&) noexcept;
   LatticePlanner& operator=(LatticePlanner&&) noexcept;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <functional>
+#include <memory>
 #include <limits>
 #include <queue>
 #include <random>
@@ -15,6 +16,12 @@ namespace {
 const PrimitiveSet& primitive_set() {
   static const PrimitiveSet set = generate_primitives({}, {}, {}, {unloaded_footprint(), loaded_footprint()});
   return set;
+}
+
+/// The set's free-space costs, built once for all the planners here.
+const std::shared_ptr<const FreeSpaceCosts>& costs() {
+  static const auto shared = std::make_shared<const FreeSpaceCosts>(primitive_set());
+  return shared;
 }
 
 /// A hall of `width_m` x `height_m` at 0.1 m, its border blocked, with axis-aligned boxes
@@ -138,7 +145,7 @@ TEST(LatticePlanner, AtEpsilonOneItsCostIsDijkstrasOptimum) {
     boxes.push_back({bx, by, bx + 1.2, by + 0.8});
   }
   for (const CollisionGrid& grid : {hall(14.0, 8.0), hall(14.0, 8.0, boxes)}) {
-    LatticePlanner planner(primitive_set(), grid, kOptimal);
+    LatticePlanner planner(primitive_set(), grid, kOptimal, costs());
     for (int query = 0; query < 6; ++query) {
       const LatticeState a = random_free_state(planner, grid, rng);
       const LatticeState b = random_free_state(planner, grid, rng);
@@ -162,9 +169,9 @@ TEST(LatticePlanner, AnInflatedRoundIsWithinItsEpsilonOfTheOptimum) {
   const Pose2 start{.x_m = 2.0, .y_m = 2.0, .theta_rad = 0.0};
   const Pose2 goal{.x_m = 17.0, .y_m = 6.5, .theta_rad = 1.5707963267948966};
   // Bounded by expansions, not by the clock (a budget no run reaches).
-  LatticePlanner greedy(primitive_set(), grid, {.time_budget_s = 600.0, .initial_epsilon = 3.0, .max_expansions = 400});
+  LatticePlanner greedy(primitive_set(), grid, {.time_budget_s = 600.0, .initial_epsilon = 3.0, .max_expansions = 400}, costs());
   const PlannedPath first = greedy.plan(start, goal);
-  LatticePlanner optimal(primitive_set(), grid, kOptimal);
+  LatticePlanner optimal(primitive_set(), grid, kOptimal, costs());
   const PlannedPath best = optimal.plan(start, goal);
   ASSERT_EQ(best.status, PlanStatus::kFound);
   ASSERT_EQ(first.status, PlanStatus::kFound) << to_string(first.status);
@@ -186,10 +193,10 @@ TEST(LatticePlanner, TheLoadedFootprintNeedsTheWiderGap) {
   const CollisionGrid grid = hall(16.0, 10.0, {{7.5, 0.0, 8.5, 4.4}, {7.5, 5.6, 8.5, 8.0}});
   const Pose2 start{.x_m = 3.0, .y_m = 5.0, .theta_rad = 0.0};
   const Pose2 goal{.x_m = 13.0, .y_m = 5.0, .theta_rad = 0.0};
-  LatticePlanner unloaded(primitive_set(), grid, kOptimal);
+  LatticePlanner unloaded(primitive_set(), grid, kOptimal, costs());
   PlannerConfig loaded_config = kOptimal;
   loaded_config.footprint = 1;
-  LatticePlanner loaded(primitive_set(), grid, loaded_config);
+  LatticePlanner loaded(primitive_set(), grid, loaded_config, costs());
   const PlannedPath a = unloaded.plan(start, goal);
   const PlannedPath b = loaded.plan(start, goal);
   ASSERT_EQ(a.status, PlanStatus::kFound);
@@ -202,7 +209,7 @@ TEST(LatticePlanner, TheLoadedFootprintNeedsTheWiderGap) {
 TEST(LatticePlanner, BacksOutOfADeadEnd) {
   // The truck stands in a dead-end bay 1.4 m wide, facing its closed end; the goal is outside.
   const CollisionGrid grid = hall(16.0, 10.0, {{6.0, 0.0, 16.0, 4.3}, {6.0, 5.7, 16.0, 10.0}});
-  LatticePlanner planner(primitive_set(), grid, kOptimal);
+  LatticePlanner planner(primitive_set(), grid, kOptimal, costs());
   const PlannedPath path = planner.plan({.x_m = 10.0, .y_m = 5.0, .theta_rad = 0.0}, {.x_m = 3.0, .y_m = 5.0, .theta_rad = 3.14159});
   ASSERT_EQ(path.status, PlanStatus::kFound);
   EXPECT_TRUE(primitive_set().primitives[static_cast<std::size_t>(path.primitives.front())].reverse);
@@ -211,7 +218,7 @@ TEST(LatticePlanner, BacksOutOfADeadEnd) {
 
 TEST(LatticePlanner, ReplansAroundWhatBlocksItsPath) {
   CollisionGrid grid = hall(20.0, 10.0);
-  LatticePlanner planner(primitive_set(), grid, kOptimal);
+  LatticePlanner planner(primitive_set(), grid, kOptimal, costs());
   const Pose2 start{.x_m = 2.0, .y_m = 5.0, .theta_rad = 0.0};
   const Pose2 goal{.x_m = 16.0, .y_m = 5.0, .theta_rad = 0.0};
   const PlannedPath first = planner.plan(start, goal);
@@ -240,7 +247,7 @@ TEST(LatticePlanner, ImpossibleQueriesGetTheirStatusInBoundedTime) {
   EXPECT_EQ(planner.plan({.x_m = std::nan(""), .y_m = 5.0, .theta_rad = 0.0}, start).status, PlanStatus::kNotFinite);
   EXPECT_EQ(planner.plan(start, {.x_m = 6.0, .y_m = 5.0, .theta_rad = INFINITY}).status, PlanStatus::kNotFinite);
   // A budget of a few expansions ends the search without a path.
-  LatticePlanner hasty(primitive_set(), grid, {.max_expansions = 3});
+  LatticePlanner hasty(primitive_set(), grid, {.max_expansions = 3}, costs());
   EXPECT_EQ(hasty.plan(start, {.x_m = 8.0, .y_m = 8.0, .theta_rad = 0.0}).status, PlanStatus::kBudgetSpent);
 }
 
@@ -249,6 +256,9 @@ TEST(LatticePlanner, RefusesAGridOfAnotherCellSize) {
   grid.cell_m = 0.2;
   EXPECT_THROW(LatticePlanner(primitive_set(), grid), std::invalid_argument);
   EXPECT_THROW(LatticePlanner(primitive_set(), hall(4.0, 4.0), {.footprint = 2}), std::invalid_argument);
+  // Costs of another set (an equal copy is another set: the costs hold the one they were built for).
+  const PrimitiveSet copy = primitive_set();
+  EXPECT_THROW(LatticePlanner(copy, hall(4.0, 4.0), {}, costs()), std::invalid_argument);
 }
 
 }  // namespace
