@@ -39,7 +39,8 @@ bool maps_onto_itself(const PrimitiveSet& set) {
 
 }  // namespace
 
-FreeSpaceCosts::FreeSpaceCosts(const PrimitiveSet& set, double window_m) : set_(&set), headings_(set.config.headings) {
+FreeSpaceCosts::FreeSpaceCosts(const PrimitiveSet& set, double window_m)
+    : set_(&set), resolution_m_(set.config.resolution_m), headings_(set.config.headings) {
   if (!(window_m >= 0.0) || !std::isfinite(window_m)) {
     throw std::invalid_argument(fmt::format("FreeSpaceCosts: the window must be finite and >= 0, got {} m", window_m));
   }

@@ -1,10 +1,12 @@
 #pragma once
 // The lattice's cost to go where nothing is in the way: for every state within a window round a
-// goal state, the cost of the cheapest chain of primitives to it without obstacles. A lower bound
-// on the cost of any path, so the lattice planner's heuristic near its goal (docs/nav.md,
+// goal state, the cost of the cheapest chain of primitives to it inside the window, without
+// obstacles; capped by what a chain leaving the window must cost, it is a lower bound on the cost
+// of any path, so the lattice planner's heuristic near its goal (docs/nav.md,
 // "Lattice planner"). It depends on the primitive set only, not on the map: build it once (about
 // 0.4 s for the default set and a 10 m window) and share it among the planners of every grid.
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <map>
@@ -26,13 +28,19 @@ class FreeSpaceCosts {
   /// The costs to one goal heading, as the planner's inner loop reads them.
   class ToGoal {
    public:
-    /// The cost from the state `dx`, `dy` lattice cells from the goal (state minus goal) with
-    /// heading `heading`; 0 outside the window, which is a lower bound too.
+    /// A lower bound on the cost from the state `dx`, `dy` lattice cells from the goal (state minus
+    /// goal) with heading `heading` to the goal, without obstacles: the table's cost, which counts
+    /// only chains inside the window, capped by the least any chain leaving the window costs (out
+    /// past its edge and back to the goal at its centre); 0 outside the window.
     [[nodiscard]] double cost(int dx, int dy, int heading) const {
       const GridVector d = to_table_.apply({dx, dy});
       const int window = costs_->window_;
-      if (std::abs(d.x) > window || std::abs(d.y) > window) return 0.0;
-      return (*table_)[costs_->index(d.x, d.y, heading_to_table_[static_cast<std::size_t>(heading)])];
+      const int chebyshev = std::max(std::abs(d.x), std::abs(d.y));
+      if (chebyshev > window) return 0.0;
+      // Leaving the window means reaching Chebyshev distance window + 1, at least
+      // (window + 1 - chebyshev) cells away, and coming back (window + 1) cells; cost >= length.
+      const double leaving = (2.0 * (window + 1) - chebyshev) * costs_->resolution_m_;
+      return std::min((*table_)[costs_->index(d.x, d.y, heading_to_table_[static_cast<std::size_t>(heading)])], leaving);
     }
 
    private:
@@ -59,6 +67,7 @@ class FreeSpaceCosts {
 
   const PrimitiveSet* set_;
   int window_ = 0;  // lattice points each side of the goal
+  double resolution_m_ = 0.2;
   int headings_ = 16;
   bool symmetric_ = false;
   std::map<int, std::vector<double>> tables_;  // by goal heading: base headings only when symmetric

@@ -251,6 +251,38 @@ TEST(LatticePlanner, ImpossibleQueriesGetTheirStatusInBoundedTime) {
   EXPECT_EQ(hasty.plan(start, {.x_m = 8.0, .y_m = 8.0, .theta_rad = 0.0}).status, PlanStatus::kBudgetSpent);
 }
 
+TEST(FreeSpaceCosts, AreALowerBoundOnTheOptimumForEveryGoalHeadingAndAtTheWindowsEdge) {
+  // Against plain Dijkstra in an open hall (walls only raise its optimum), with a 2 m window so
+  // that many states lie at its edge, where the cheapest chain may leave the window; goals of
+  // several headings, so that the lookup through the symmetries is checked too.
+  ASSERT_TRUE(costs()->symmetric());
+  const FreeSpaceCosts narrow(primitive_set(), 2.0);
+  const CollisionGrid grid = hall(16.0, 16.0);
+  std::mt19937 rng(8);
+  std::uniform_int_distribution<int> offset(-11, 11);
+  std::uniform_int_distribution<int> heading(0, 15);
+  int in_window = 0;
+  for (int goal_heading = 0; goal_heading < 8; ++goal_heading) {
+    const LatticeState goal{.x = 40, .y = 40, .heading = goal_heading};
+    const FreeSpaceCosts::ToGoal to_goal = narrow.to_goal(goal_heading);
+    for (int trial = 0; trial < 3; ++trial) {
+      const LatticeState s{.x = goal.x + offset(rng), .y = goal.y + offset(rng), .heading = heading(rng)};
+      const double bound = to_goal.cost(s.x - goal.x, s.y - goal.y, s.heading);
+      if (bound == 0.0) continue;  // outside the window (or the goal itself): nothing to check
+      const double optimum = dijkstra_cost(primitive_set(), grid, s, goal, 0);
+      EXPECT_LE(bound, optimum + 1e-9) << "goal heading " << goal_heading << ", state (" << s.x - goal.x << ", " << s.y - goal.y
+                                       << ", " << s.heading << ")";
+      ++in_window;
+    }
+  }
+  EXPECT_GT(in_window, 8);
+  // Near the goal, where the best chain stays inside the default 10 m window, the table is the optimum.
+  const LatticeState goal{.x = 40, .y = 40, .heading = 5};
+  const LatticeState near{.x = 43, .y = 38, .heading = 13};
+  EXPECT_NEAR(costs()->to_goal(5).cost(3, -2, 13), dijkstra_cost(primitive_set(), grid, near, goal, 0), 1e-9);
+  EXPECT_THROW(FreeSpaceCosts(primitive_set(), -1.0), std::invalid_argument);
+}
+
 TEST(LatticePlanner, RefusesAGridOfAnotherCellSize) {
   CollisionGrid grid = hall(4.0, 4.0);
   grid.cell_m = 0.2;
