@@ -3,24 +3,20 @@
 
 #include "apple/eval/plan_queries.hpp"
 
-#include <fmt/core.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
-#include "apple/core/config.hpp"
 #include "apple/sim/scenario.hpp"
 
 namespace apple::eval {
 namespace {
 
+/// A generated 30 x 20 m warehouse, from the shipped scenario's robot and truck.
 sim::Scenario warehouse(std::uint64_t seed) {
-  const std::string text = fmt::format(
-      "name: plan_hall\nseed: {}\nrobot:\n  urdf: models/apple/apple_iiwa14.urdf\n  mjcf: models/apple/apple_iiwa14_vf2.xml\n"
-      "  mjcf_actuation: models/apple/apple_iiwa14_vf2_actuation.xml\n  initial_joint_positions: [0.0, -1.2, 0.0, 1.6, 0.0, -1.0, 0.0]\n"
-      "truck: {{half_pallet: true}}\nwarehouse: {{seed: {}, size: [30, 20], floor_pallets: 6, people: 0}}\n",
-      seed, seed);
-  return sim::load_scenario(ConfigNode::parse(text, "plan_hall.yaml"), APPLE_SOURCE_ROOT);
+  const std::string root = APPLE_SOURCE_ROOT;
+  return generated_hall(sim::load_scenario_file(root + "/scenarios/warehouse.yaml", root), seed, {30.0, 20.0});
 }
 
 bool blocked_at(const nav::CollisionGrid& grid, double x, double y) {
