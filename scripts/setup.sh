@@ -13,6 +13,7 @@ packages=(
   liburdfdom-dev liborocos-kdl-dev
   libmujoco-dev libosmesa6-dev libegl-dev libpng-dev zlib1g-dev
   libcairo2-dev fonts-dejavu-core
+  coinor-libipopt-dev
 )
 for arg in "$@"; do
   case "$arg" in

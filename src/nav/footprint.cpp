@@ -40,4 +40,22 @@ void validate_footprint(const Footprint& footprint) {
   }
 }
 
+std::vector<FootprintCircle> covering_circles(const Footprint& footprint, double max_bulge_m) {
+  validate_footprint(footprint);
+  if (!(max_bulge_m > 0.0)) throw std::invalid_argument(fmt::format("covering_circles: max_bulge_m {} is not > 0", max_bulge_m));
+  std::vector<FootprintCircle> circles;
+  for (const Rectangle& r : footprint.parts) {
+    const double length = r.x_max_m - r.x_min_m;
+    const double half_width = 0.5 * (r.y_max_m - r.y_min_m);
+    // A piece of length l has the circumscribed radius hypot(l / 2, half_width); solve for l.
+    const double max_piece = 2.0 * std::sqrt(max_bulge_m * (max_bulge_m + 2.0 * half_width));
+    const int pieces = static_cast<int>(std::ceil(length / max_piece - 1e-9));
+    const double piece = length / pieces;
+    for (int k = 0; k < pieces; ++k) {
+      circles.push_back({.x_m = r.x_min_m + (k + 0.5) * piece, .y_m = 0.5 * (r.y_min_m + r.y_max_m), .radius_m = std::hypot(0.5 * piece, half_width)});
+    }
+  }
+  return circles;
+}
+
 }  // namespace apple::nav

@@ -29,6 +29,19 @@ struct Footprint {
 /// The largest distance of the footprint's corners from the reference point, m.
 [[nodiscard]] double footprint_radius_m(const Footprint& footprint);
 
+/// A disc of the floor in the base frame.
+struct FootprintCircle {
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double radius_m = 0.0;
+};
+
+/// Discs whose union covers the footprint, for clearance tests against a distance field: each
+/// rectangle cut along x into the fewest equal pieces whose circumscribed circles bulge at most
+/// `max_bulge_m` beyond its sides. Throws std::invalid_argument for a bulge not > 0 or an invalid
+/// footprint.
+[[nodiscard]] std::vector<FootprintCircle> covering_circles(const Footprint& footprint, double max_bulge_m = 0.05);
+
 /// Throws std::invalid_argument naming the footprint and the rectangle for an empty footprint, a
 /// non-finite bound or a rectangle without area.
 void validate_footprint(const Footprint& footprint);
