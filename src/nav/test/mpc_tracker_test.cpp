@@ -1,0 +1,182 @@
+// The MPC tracker driving a simulated tricycle along smoothed paths in seeded random halls, with
+// the plant's errors (steering offset, wheel radius, understeer) and a localization's noise: it
+// arrives, stays on the path within the 3 cm and 1 deg, commands within the limits, and
+// meets bad input with its status.
+
+#include "apple/nav/mpc_tracker.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <memory>
+#include <numbers>
+#include <random>
+#include <vector>
+
+#include "apple/core/statistics.hpp"
+#include "apple/nav/lattice_planner.hpp"
+#include "apple/nav/path_smoother.hpp"
+#include "apple/nav/tricycle.hpp"
+#include "random_hall.hpp"
+
+namespace apple::nav {
+namespace {
+
+const PrimitiveSet& primitive_set() {
+  static const PrimitiveSet set = generate_primitives({}, {}, {}, {unloaded_footprint()});
+  return set;
+}
+
+// The truck as the tracker meets it: commands ramp within the limits; the encoders read the
+// steering 4 mrad off and the wheel's distance 0.4 % short; the truck understeers with the
+// centripetal acceleration; the pose comes from a localization with 1 cm and 0.1 deg of noise.
+struct Plant {
+  Pose2 pose;
+  DriveCommand state;  // as the encoders read it
+  static constexpr double kSteeringOffset_rad = 0.004;
+  static constexpr double kRadiusError = 0.004;
+  static constexpr double kUndersteer_rad_per_m_s2 = 0.004;
+
+  void step(const DriveCommand& wanted, double dt, const TricycleGeometry& geometry, const TricycleLimits& limits) {
+    state = limit_command(state, wanted, dt, geometry, limits);
+    const double centripetal = state.speed_m_s * state.speed_m_s * std::tan(state.steering_rad) / geometry.wheelbase_m;
+    const double true_steering = state.steering_rad - kSteeringOffset_rad - kUndersteer_rad_per_m_s2 * centripetal;
+    const double distance = state.speed_m_s * dt * (1.0 + kRadiusError);
+    pose = advance(pose, {.distance_m = distance, .turn_rad = distance * std::tan(true_steering) / geometry.wheelbase_m});
+  }
+};
+
+struct TruthErrors {
+  double lateral_m = 0.0;
+  double heading_rad = 0.0;
+};
+
+// The true pose's distance from the path (nearest point within 0.5 m of the progress) and its
+// heading's difference from the path's there (interpolated between the points).
+TruthErrors truth_errors(const TimedPath& path, const Pose2& pose, double progress_m) {
+  TruthErrors best{std::numeric_limits<double>::infinity(), 0.0};
+  const auto& pts = path.points();
+  for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
+    if (pts[i + 1].s_m < progress_m - 0.5 || pts[i].s_m > progress_m + 0.5) continue;
+    const Eigen::Vector2d a(pts[i].point.pose.x_m, pts[i].point.pose.y_m);
+    const Eigen::Vector2d ab = Eigen::Vector2d(pts[i + 1].point.pose.x_m, pts[i + 1].point.pose.y_m) - a;
+    const Eigen::Vector2d p(pose.x_m, pose.y_m);
+    const double u = ab.squaredNorm() > 0.0 ? std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+    const double d = (a + u * ab - p).norm();
+    const double heading = pts[i].point.pose.theta_rad + u * wrap_angle(pts[i + 1].point.pose.theta_rad - pts[i].point.pose.theta_rad);
+    if (d < best.lateral_m) best = {d, std::abs(wrap_angle(pose.theta_rad - heading))};
+  }
+  return best;
+}
+
+struct DriveOutcome {
+  TrackStatus status = TrackStatus::kTracking;
+  std::vector<double> lateral_m;   // at every tick at normal speed (|v_ref| >= 0.5 m/s)
+  std::vector<double> heading_rad;
+  double end_error_m = 0.0;
+  double max_abs_steering_rad = 0.0;
+  double max_speed_m_s = 0.0;
+  double min_speed_m_s = 0.0;
+};
+
+DriveOutcome drive(const std::vector<PathPoint>& path, std::uint64_t seed, const MpcConfig& config = {}) {
+  const TricycleGeometry geometry;
+  const TricycleLimits limits;
+  MpcTracker tracker(geometry, limits, config);
+  tracker.set_path(path);
+  Plant plant{.pose = path.front().pose, .state = {0.0, path.front().steering_rad}};
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> position_noise(0.0, 0.01);
+  std::normal_distribution<double> heading_noise(0.0, 0.1 * std::numbers::pi / 180.0);
+  constexpr double kPlantDt = 0.01;
+  constexpr double kControlDt = 0.02;  // 50 Hz
+  DriveOutcome out;
+  DriveCommand command{0.0, plant.state.steering_rad};
+  const double time_limit = tracker.path().duration_s() + 30.0;
+  for (double t = 0.0; t < time_limit; t += kControlDt) {
+    const Pose2 estimate{plant.pose.x_m + position_noise(rng), plant.pose.y_m + position_noise(rng), plant.pose.theta_rad + heading_noise(rng)};
+    const TrackCommand c = tracker.command(estimate, plant.state, kControlDt);
+    out.status = c.status;
+    if (c.status != TrackStatus::kTracking) break;
+    command = c.drive;
+    const double reference_speed = tracker.path().at_time(tracker.path().time_at(c.progress_m)).speed_m_s;
+    if (std::abs(reference_speed) >= 0.5) {
+      const TruthErrors e = truth_errors(tracker.path(), plant.pose, c.progress_m);
+      out.lateral_m.push_back(e.lateral_m);
+      out.heading_rad.push_back(e.heading_rad);
+    }
+    out.max_abs_steering_rad = std::max(out.max_abs_steering_rad, std::abs(command.steering_rad));
+    out.max_speed_m_s = std::max(out.max_speed_m_s, command.speed_m_s);
+    out.min_speed_m_s = std::min(out.min_speed_m_s, command.speed_m_s);
+    for (double s = 0.0; s < kControlDt - 1e-9; s += kPlantDt) plant.step(command, kPlantDt, geometry, limits);
+  }
+  out.end_error_m = std::hypot(plant.pose.x_m - path.back().pose.x_m, plant.pose.y_m - path.back().pose.y_m);
+  return out;
+}
+
+TEST(MpcTracker, FollowsSmoothedPathsInRandomHallsWithinThreeCentimetresAndOneDegree) {
+  const PrimitiveSet& set = primitive_set();
+  const auto costs = std::make_shared<const FreeSpaceCosts>(set);
+  std::vector<double> lateral;
+  std::vector<double> heading;
+  int drives = 0;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    std::mt19937_64 rng(seed);
+    const CollisionGrid grid = random_hall(rng, 14);
+    LatticePlanner planner(set, grid, {.time_budget_s = 0.2}, costs);
+    PathSmoother smoother(grid, unloaded_footprint(), {}, {}, {.time_budget_s = 60.0});
+    for (int q = 0; q < 4; ++q) {
+      const Pose2 start = free_pose(rng, grid, unloaded_footprint());
+      const Pose2 goal = free_pose(rng, grid, unloaded_footprint());
+      const PlannedPath plan = planner.plan(start, goal);
+      if (plan.status != PlanStatus::kFound) continue;
+      const SmoothedPath smoothed = smoother.smooth(path_points(plan, set, grid), start, goal);
+      if (smoothed.status != SmoothStatus::kSmoothed) continue;
+      SCOPED_TRACE(::testing::Message() << "hall seed " << seed << ", query " << q << ": " << smoothed.length_m << " m");
+      const DriveOutcome d = drive(smoothed.points, seed * 100 + static_cast<std::uint64_t>(q));
+      ++drives;
+      EXPECT_EQ(d.status, TrackStatus::kArrived) << to_string(d.status);
+      EXPECT_LE(d.end_error_m, 0.05);
+      EXPECT_LE(d.max_abs_steering_rad, TricycleLimits{}.max_steering_rad);
+      EXPECT_LE(d.max_speed_m_s, TricycleLimits{}.max_forward_speed_m_s);
+      EXPECT_GE(d.min_speed_m_s, -TricycleLimits{}.max_reverse_speed_m_s);
+      lateral.insert(lateral.end(), d.lateral_m.begin(), d.lateral_m.end());
+      heading.insert(heading.end(), d.heading_rad.begin(), d.heading_rad.end());
+    }
+  }
+  ASSERT_GE(drives, 6);
+  ASSERT_FALSE(lateral.empty());
+  const double lateral_max = *std::max_element(lateral.begin(), lateral.end());
+  const double heading_max = *std::max_element(heading.begin(), heading.end());
+  std::printf("%d drives, %zu ticks at normal speed: lateral median %.1f mm, p99 %.1f mm, max %.1f mm; heading median %.2f deg, max %.2f deg\n",
+              drives, lateral.size(), 1e3 * percentile(lateral, 0.5), 1e3 * percentile(lateral, 0.99), 1e3 * lateral_max,
+              percentile(heading, 0.5) * 180.0 / std::numbers::pi, heading_max * 180.0 / std::numbers::pi);
+  EXPECT_LE(lateral_max, 0.03);
+  EXPECT_LE(heading_max, std::numbers::pi / 180.0);
+}
+
+TEST(MpcTracker, BadInputGetsItsStatusAndAStop) {
+  MpcTracker tracker({}, {});
+  const TrackCommand none = tracker.command({0.0, 0.0, 0.0}, {0.5, 0.0}, 0.02);
+  EXPECT_EQ(none.status, TrackStatus::kNoPath);
+  EXPECT_EQ(none.drive.speed_m_s, 0.0);
+  std::vector<PathPoint> line;
+  for (int i = 0; i <= 100; ++i) line.push_back({.pose = {0.05 * i, 0.0, 0.0}, .steering_rad = 0.0, .reverse = false});
+  tracker.set_path(line);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(tracker.command({nan, 0.0, 0.0}, {0.0, 0.0}, 0.02).status, TrackStatus::kNotFinite);
+  EXPECT_EQ(tracker.command({0.0, 0.0, 0.0}, {nan, 0.0}, 0.02).status, TrackStatus::kNotFinite);
+  EXPECT_EQ(tracker.command({0.0, 0.0, 0.0}, {0.0, 0.0}, 0.0).status, TrackStatus::kNotFinite);
+  const TrackCommand off = tracker.command({1.0, 0.8, 0.0}, {0.3, 0.0}, 0.02);
+  EXPECT_EQ(off.status, TrackStatus::kOffPath);
+  EXPECT_EQ(off.drive.speed_m_s, 0.0);
+  EXPECT_THROW(tracker.set_path(std::span(line).first(1)), std::invalid_argument);
+  EXPECT_THROW(MpcTracker({}, {}, {.steps = 1}), std::invalid_argument);
+  EXPECT_THROW(MpcTracker({}, {}, {.lateral_scale_m = 0.0}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace apple::nav
