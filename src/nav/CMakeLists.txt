@@ -33,3 +33,4 @@ apple_add_test(nav_smoothing_problem_test SOURCES test/smoothing_problem_test.cp
 apple_add_test(nav_path_smoother_test SOURCES test/path_smoother_test.cpp DEPS apple::nav)
 apple_add_test(nav_clearance_field_test SOURCES test/clearance_field_test.cpp DEPS apple::nav)
 apple_add_test(nav_mpc_tracker_test SOURCES test/mpc_tracker_test.cpp DEPS apple::nav)
+apple_add_test(nav_timed_path_test SOURCES test/timed_path_test.cpp DEPS apple::nav)

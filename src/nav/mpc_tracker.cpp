@@ -139,6 +139,7 @@ struct MpcTracker::Impl {
 
 MpcTracker::MpcTracker(const interfaces::TricycleGeometry& geometry, const interfaces::TricycleLimits& limits, const MpcConfig& config) {
   validate(config);
+  validate(config.profile);
   impl_ = std::make_unique<Impl>(geometry, limits, config);
 }
 

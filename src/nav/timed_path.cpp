@@ -13,6 +13,8 @@ namespace {
 // at, which a drivable path does not have): the time is counted at this creep speed instead.
 constexpr double kCreepSpeed_m_s = 0.01;
 
+}  // namespace
+
 void validate(const SpeedProfileConfig& c) {
   auto require = [](bool ok, const char* field, double value, const char* wanted) {
     if (!ok) throw std::invalid_argument(fmt::format("SpeedProfileConfig.{} = {}: must be {}", field, value, wanted));
@@ -26,8 +28,6 @@ void validate(const SpeedProfileConfig& c) {
   }
   require(std::isfinite(c.start_speed_m_s) && c.start_speed_m_s >= 0.0, "start_speed_m_s", c.start_speed_m_s, ">= 0");
 }
-
-}  // namespace
 
 TimedPath::TimedPath(std::span<const PathPoint> path, const interfaces::TricycleGeometry& geometry, const interfaces::TricycleLimits& limits,
                      const SpeedProfileConfig& config) {

@@ -37,7 +37,7 @@ struct MpcConfig {
   // At a segment's start (the path's, a cusp's) the truck steers standing until its steering
   // angle is this near the segment's first.
   double steer_in_place_tolerance_rad = 0.03;
-  SpeedProfileConfig profile;
+  SpeedProfileConfig profile{};
   bool warm_start = true;
 };
 

@@ -25,6 +25,9 @@ struct SpeedProfileConfig {
   double start_speed_m_s = 0.0;           // |speed| at the first point (0: from standstill)
 };
 
+/// Throws std::invalid_argument, naming the field, for speeds not > 0 or fractions not in (0, 1].
+void validate(const SpeedProfileConfig& config);
+
 /// One point of the reference: a path point with its signed speed (negative backwards), arc length
 /// from the path's start (growing in either direction of travel) and time.
 struct TimedPoint {

@@ -176,6 +176,7 @@ TEST(MpcTracker, BadInputGetsItsStatusAndAStop) {
   EXPECT_THROW(tracker.set_path(std::span(line).first(1)), std::invalid_argument);
   EXPECT_THROW(MpcTracker({}, {}, {.steps = 1}), std::invalid_argument);
   EXPECT_THROW(MpcTracker({}, {}, {.lateral_scale_m = 0.0}), std::invalid_argument);
+  EXPECT_THROW(MpcTracker({}, {}, {.profile = {.cruise_speed_m_s = -1.0}}), std::invalid_argument);
 }
 
 }  // namespace
