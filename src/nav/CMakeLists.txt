@@ -9,8 +9,8 @@ apple_add_library(nav
           occupancy_grid.cpp ndt_map_io.cpp ndt_registration.cpp ndt_mapper.cpp ndt_mcl.cpp distance_transform.cpp
           likelihood_field.cpp likelihood_field_mcl.cpp footprint.cpp curvature_spiral.cpp lattice.cpp lattice_io.cpp collision_grid.cpp free_space_costs.cpp lattice_planner.cpp
           clearance_field.cpp smoothing_problem.cpp smoothing_ipopt.cpp path_smoother.cpp timed_path.cpp mpc_tracker.cpp
-  DEPS apple::core apple::interfaces
-  PRIVATE_DEPS apple::perception apple::hqp fmt::fmt nlohmann_json::nlohmann_json PkgConfig::IPOPT)
+  DEPS apple::core apple::interfaces apple::hqp
+  PRIVATE_DEPS apple::perception fmt::fmt nlohmann_json::nlohmann_json PkgConfig::IPOPT)
 
 apple_add_test(nav_tricycle_test SOURCES test/tricycle_test.cpp DEPS apple::nav)
 apple_add_test(nav_particles_test SOURCES test/particles_test.cpp DEPS apple::nav)

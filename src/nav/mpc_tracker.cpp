@@ -104,28 +104,10 @@ struct MpcTracker::Impl {
   std::vector<State> free;             // (N + 1) the states with all inputs zero
   std::vector<ReferenceState> reference;
 
-  // The arc length of the point of the current segment nearest to `p`, searched within 2 m of
-  // the progress so far (a path that passes itself is followed in order).
-  [[nodiscard]] double project(const Eigen::Vector2d& p) const {
-    const TimedPath::Segment& seg = path->segments()[static_cast<std::size_t>(segment)];
-    const std::vector<TimedPoint>& pts = path->points();
-    double best_distance = std::numeric_limits<double>::infinity();
-    double best_s = progress_m;
-    for (int i = seg.first; i < seg.last; ++i) {
-      const TimedPoint& a = pts[static_cast<std::size_t>(i)];
-      const TimedPoint& b = pts[static_cast<std::size_t>(i + 1)];
-      if (b.s_m < progress_m - 2.0 || a.s_m > progress_m + 2.0) continue;
-      const Eigen::Vector2d pa(a.point.pose.x_m, a.point.pose.y_m);
-      const Eigen::Vector2d ab = Eigen::Vector2d(b.point.pose.x_m, b.point.pose.y_m) - pa;
-      const double length2 = ab.squaredNorm();
-      const double u = length2 > 0.0 ? std::clamp((p - pa).dot(ab) / length2, 0.0, 1.0) : 0.0;
-      const double distance = (pa + u * ab - p).norm();
-      if (distance < best_distance) {
-        best_distance = distance;
-        best_s = a.s_m + u * (b.s_m - a.s_m);
-      }
-    }
-    return best_s;
+  // The arc length of the point of the current segment nearest to the pose, within 2 m of the
+  // progress so far (a path that passes itself is followed in order).
+  [[nodiscard]] double project(const Pose2& pose) const {
+    return path->offset_of(pose, progress_m, 2.0, &path->segments()[static_cast<std::size_t>(segment)]).s_m;
   }
 
   TrackCommand stop(TrackStatus status, const interfaces::DriveCommand& measured) const {
@@ -154,6 +136,8 @@ void MpcTracker::set_path(std::span<const PathPoint> path) {
   impl_->workspace.reset_warm_start();
 }
 
+const hqp::Stack& MpcTracker::stack() const { return impl_->stack; }
+
 const TimedPath& MpcTracker::path() const {
   static const TimedPath empty;
   return impl_->path ? *impl_->path : empty;
@@ -168,10 +152,9 @@ TrackCommand MpcTracker::command(const Pose2& pose, const interfaces::DriveComma
   const MpcConfig& c = m.config;
   const TimedPath& path = *m.path;
   const std::vector<TimedPoint>& pts = path.points();
-  const Eigen::Vector2d p(pose.x_m, pose.y_m);
 
   // Progress, and the next segment once the cusp is reached and the truck stands.
-  m.progress_m = std::max(m.progress_m, m.project(p));
+  m.progress_m = std::max(m.progress_m, m.project(pose));
   const auto last_segment = static_cast<int>(path.segments().size()) - 1;
   while (m.segment < last_segment) {
     const TimedPath::Segment& seg = path.segments()[static_cast<std::size_t>(m.segment)];
@@ -179,7 +162,7 @@ TrackCommand MpcTracker::command(const Pose2& pose, const interfaces::DriveComma
     if (to_cusp > c.cusp_tolerance_m || std::abs(measured.speed_m_s) > c.stopped_m_s) break;
     ++m.segment;
     m.progress_m = pts[static_cast<std::size_t>(seg.last)].s_m;
-    m.progress_m = std::max(m.progress_m, m.project(p));
+    m.progress_m = std::max(m.progress_m, m.project(pose));
   }
   const TimedPath::Segment& seg = path.segments()[static_cast<std::size_t>(m.segment)];
   const double direction = seg.reverse ? -1.0 : 1.0;

@@ -2,8 +2,11 @@
 
 #include <fmt/core.h>
 
+#include <Eigen/Core>
+
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace apple::nav {
@@ -124,6 +127,32 @@ ReferenceState TimedPath::at_time(double t_s) const {
     r.steering_rate_rad_s = 0.0;
   }
   return r;
+}
+
+TimedPath::Offset TimedPath::offset_of(const Pose2& pose, double near_s_m, double window_m, const Segment* segment) const {
+  Offset best{.s_m = near_s_m};
+  double best_distance = std::numeric_limits<double>::infinity();
+  const Eigen::Vector2d p(pose.x_m, pose.y_m);
+  const std::size_t first = segment ? static_cast<std::size_t>(segment->first) : 0;
+  const std::size_t last = segment ? static_cast<std::size_t>(segment->last) : points_.size() - 1;
+  for (std::size_t i = first; i < last; ++i) {
+    const TimedPoint& a = points_[i];
+    const TimedPoint& b = points_[i + 1];
+    if (b.s_m < near_s_m - window_m || a.s_m > near_s_m + window_m) continue;
+    const Eigen::Vector2d pa(a.point.pose.x_m, a.point.pose.y_m);
+    const Eigen::Vector2d ab = Eigen::Vector2d(b.point.pose.x_m, b.point.pose.y_m) - pa;
+    const double length2 = ab.squaredNorm();
+    const double u = length2 > 0.0 ? std::clamp((p - pa).dot(ab) / length2, 0.0, 1.0) : 0.0;
+    const Eigen::Vector2d q = pa + u * ab;
+    const double distance = (p - q).norm();
+    if (distance >= best_distance) continue;
+    best_distance = distance;
+    const double heading = a.point.pose.theta_rad + u * wrap_angle(b.point.pose.theta_rad - a.point.pose.theta_rad);
+    best.s_m = a.s_m + u * (b.s_m - a.s_m);
+    best.lateral_m = -std::sin(heading) * (p.x() - q.x()) + std::cos(heading) * (p.y() - q.y());
+    best.heading_rad = wrap_angle(pose.theta_rad - heading);
+  }
+  return best;
 }
 
 double TimedPath::time_at(double s_m) const {

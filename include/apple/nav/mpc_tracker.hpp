@@ -13,6 +13,7 @@
 #include <span>
 
 #include "apple/core/pose2.hpp"
+#include "apple/hqp/stack.hpp"
 #include "apple/interfaces/truck_driver.hpp"
 #include "apple/nav/lattice_planner.hpp"
 #include "apple/nav/timed_path.hpp"
@@ -81,6 +82,10 @@ class MpcTracker {
   /// The command for the truck at `pose` (map frame), driving `measured` (its encoders' speed and
   /// steering angle), to be applied for the next `period_s`.
   [[nodiscard]] TrackCommand command(const Pose2& pose, const interfaces::DriveCommand& measured, double period_s);
+
+  /// The QP of the last command that solved one, for tools: benchmarks replay it cold, and
+  /// `apple hqp solve` can replay it from a file (hqp/stack_io.hpp).
+  [[nodiscard]] const hqp::Stack& stack() const;
 
   struct Impl;
 

@@ -73,6 +73,18 @@ class TimedPath {
   };
   [[nodiscard]] const std::vector<Segment>& segments() const { return segments_; }
 
+  /// Where `pose` is against the path: the nearest point of the path between the arc lengths
+  /// near_s_m - window_m and near_s_m + window_m, and within `segment` when given (a path that
+  /// passes itself, as at a cusp, is measured at the right pass): its arc length, the pose's
+  /// distance from it (left of the path's heading positive) and the heading difference (pose minus
+  /// path, wrapped). The path's start when nothing is within the window.
+  struct Offset {
+    double s_m = 0.0;
+    double lateral_m = 0.0;
+    double heading_rad = 0.0;
+  };
+  [[nodiscard]] Offset offset_of(const Pose2& pose, double near_s_m, double window_m, const Segment* segment = nullptr) const;
+
  private:
   std::vector<TimedPoint> points_;
   std::vector<Segment> segments_;

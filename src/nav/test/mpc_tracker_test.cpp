@@ -49,29 +49,6 @@ struct Plant {
   }
 };
 
-struct TruthErrors {
-  double lateral_m = 0.0;
-  double heading_rad = 0.0;
-};
-
-// The true pose's distance from the path (nearest point within 0.5 m of the progress) and its
-// heading's difference from the path's there (interpolated between the points).
-TruthErrors truth_errors(const TimedPath& path, const Pose2& pose, double progress_m) {
-  TruthErrors best{std::numeric_limits<double>::infinity(), 0.0};
-  const auto& pts = path.points();
-  for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
-    if (pts[i + 1].s_m < progress_m - 0.5 || pts[i].s_m > progress_m + 0.5) continue;
-    const Eigen::Vector2d a(pts[i].point.pose.x_m, pts[i].point.pose.y_m);
-    const Eigen::Vector2d ab = Eigen::Vector2d(pts[i + 1].point.pose.x_m, pts[i + 1].point.pose.y_m) - a;
-    const Eigen::Vector2d p(pose.x_m, pose.y_m);
-    const double u = ab.squaredNorm() > 0.0 ? std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
-    const double d = (a + u * ab - p).norm();
-    const double heading = pts[i].point.pose.theta_rad + u * wrap_angle(pts[i + 1].point.pose.theta_rad - pts[i].point.pose.theta_rad);
-    if (d < best.lateral_m) best = {d, std::abs(wrap_angle(pose.theta_rad - heading))};
-  }
-  return best;
-}
-
 struct DriveOutcome {
   TrackStatus status = TrackStatus::kTracking;
   std::vector<double> lateral_m;   // at every tick at normal speed (|v_ref| >= 0.5 m/s)
@@ -104,9 +81,10 @@ DriveOutcome drive(const std::vector<PathPoint>& path, std::uint64_t seed, const
     command = c.drive;
     const double reference_speed = tracker.path().at_time(tracker.path().time_at(c.progress_m)).speed_m_s;
     if (std::abs(reference_speed) >= 0.5) {
-      const TruthErrors e = truth_errors(tracker.path(), plant.pose, c.progress_m);
-      out.lateral_m.push_back(e.lateral_m);
-      out.heading_rad.push_back(e.heading_rad);
+      // The true pose against the path (the tracker sees only the noisy estimate).
+      const TimedPath::Offset e = tracker.path().offset_of(plant.pose, c.progress_m, 0.5);
+      out.lateral_m.push_back(std::abs(e.lateral_m));
+      out.heading_rad.push_back(std::abs(e.heading_rad));
     }
     out.max_abs_steering_rad = std::max(out.max_abs_steering_rad, std::abs(command.steering_rad));
     out.max_speed_m_s = std::max(out.max_speed_m_s, command.speed_m_s);
