@@ -29,6 +29,7 @@
 #include "apple/nav/path_smoother.hpp"
 #include "apple/plot/line_plot.hpp"
 #include "commands.hpp"
+#include "hall_outline.hpp"
 #include "exit_codes.hpp"
 
 namespace apple::cli {
@@ -104,28 +105,6 @@ Eigen::Vector2d parse_size(const std::string& text) {
     throw std::invalid_argument(fmt::format("--size '{}': expected WxH in m, each in [22, 500] x [16, 500] (e.g. 50x30)", text));
   }
   return {w, h};
-}
-
-/// Outlines of the hall's walls, racks, columns and floor pallets as one series of closed polylines.
-plot::Series obstacle_outlines(const sim::Scenario& s) {
-  plot::Series out{.name = "walls, racks, columns, pallets"};
-  auto rectangle = [&](double cx, double cy, double hx, double hy, double theta) {
-    const double c = std::cos(theta);
-    const double sn = std::sin(theta);
-    for (const auto& [u, v] : {std::pair{-1.0, -1.0}, {1.0, -1.0}, {1.0, 1.0}, {-1.0, 1.0}, {-1.0, -1.0}}) {
-      out.x.push_back(cx + c * u * hx - sn * v * hy);
-      out.y.push_back(cy + sn * u * hx + c * v * hy);
-    }
-    out.x.push_back(std::numeric_limits<double>::quiet_NaN());
-    out.y.push_back(std::numeric_limits<double>::quiet_NaN());
-  };
-  rectangle(0.0, 0.0, 0.5 * s.hall_size_m.x(), 0.5 * s.hall_size_m.y(), 0.0);
-  for (const Eigen::Vector2d& p : s.pillars) rectangle(p.x(), p.y(), 0.2, 0.2, 0.0);
-  for (const sim::RackSpec& r : s.racks) rectangle(r.pose.x_m, r.pose.y_m, 0.5 * r.size_m.x(), 0.5 * r.size_m.y(), r.pose.theta_rad);
-  for (const sim::PalletSpec& p : s.pallets) {
-    rectangle(p.pose.x_m, p.pose.y_m, 0.5 * p.geometry.length_m, 0.5 * p.geometry.width_m, p.pose.theta_rad);
-  }
-  return out;
 }
 
 nlohmann::json figures(const std::vector<QueryResult>& results) {
@@ -230,7 +209,7 @@ int run_plan(const PlanOptions& options) {
               f["smoothing"]["time_ms_median"].get<double>());
     halls.push_back(f);
     if (h == 0) {
-      picture.push_back(obstacle_outlines(hall));
+      picture.push_back(hall_outline(hall));
       plot::Series lattice{.name = "lattice paths (6 of hall 0)"};
       plot::Series smooth{.name = "smoothed"};
       int drawn = 0;

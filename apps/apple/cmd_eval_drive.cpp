@@ -1,0 +1,239 @@
+// apple eval drive [--scenario S] [--size WxH] [--seed N] [--routes N] [--out DIR] [--json]: the
+// truck's whole driving chain in simulation (docs/nav.md, "Tracking"): a generated hall mapped by
+// the mapping drive, then seeded routes planned from the localization's estimate, smoothed and
+// tracked by the MPC at 50 Hz on the localization (NDT-MCL and wheel odometry), measured against
+// the simulator's truth. Writes DIR/drive.png, DIR/errors.png, DIR/heading_errors.png and
+// DIR/summary.json.
+
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <memory>
+#include <numbers>
+#include <sstream>
+
+#include "apple/core/atomic_file.hpp"
+#include "apple/core/data_root.hpp"
+#include "apple/core/log.hpp"
+#include "apple/core/statistics.hpp"
+#include "apple/eval/mapping_drive.hpp"
+#include "apple/eval/plan_queries.hpp"
+#include "apple/eval/tracking_drive.hpp"
+#include "apple/plot/line_plot.hpp"
+#include "apple/sim/warehouse.hpp"
+#include "apple/sim/world.hpp"
+#include "commands.hpp"
+#include "exit_codes.hpp"
+#include "hall_outline.hpp"
+
+namespace apple::cli {
+namespace {
+
+struct DriveOptions {
+  std::string scenario;  // empty: scenarios/warehouse.yaml under the data root
+  std::string root;
+  std::string size;      // "WxH" m; empty: the scenario's hall
+  std::uint64_t seed = 1;
+  int routes = 5;
+  std::string out = "drive_out";
+  bool json = false;
+};
+
+// Ticks count as "at normal speed" when the profile asks for at least this (the goals are
+// for normal speed; the slow ends of a route are the docking's business).
+constexpr double kNormalSpeed_m_s = 0.5;
+constexpr double kDeg = 180.0 / std::numbers::pi;
+
+Eigen::Vector2d parse_size(const std::string& text) {
+  double w = 0.0;
+  double h = 0.0;
+  char x = 0;
+  std::istringstream in(text);
+  if (!(in >> w >> x >> h) || x != 'x' || !in.eof() || !(w >= 22.0 && h >= 16.0 && w <= 200.0 && h <= 200.0)) {
+    throw std::invalid_argument(fmt::format("--size '{}': expected WxH in m, each in [22, 200] x [16, 200] (e.g. 30x20)", text));
+  }
+  return {w, h};
+}
+
+nlohmann::json figures(const eval::TrackingDriveResult& r) {
+  std::vector<double> lateral_cm;
+  std::vector<double> heading_deg;
+  std::vector<double> moving_lateral_cm;
+  std::vector<double> warm_ms;
+  std::vector<double> cold_ms;
+  std::vector<double> rebuilt_ms;
+  std::vector<double> warm_iterations;
+  std::vector<double> cold_iterations;
+  for (const eval::TrackingSample& s : r.samples) {
+    if (s.steering_in_place) continue;
+    warm_ms.push_back(s.solve_ms);
+    warm_iterations.push_back(s.iterations);
+    if (s.cold_solve_ms > 0.0) {
+      cold_ms.push_back(s.cold_solve_ms);
+      rebuilt_ms.push_back(s.rebuilt_solve_ms);
+      cold_iterations.push_back(s.cold_iterations);
+    }
+    if (std::abs(s.reference_speed_m_s) > 0.05) moving_lateral_cm.push_back(100.0 * std::abs(s.lateral_m));
+    if (std::abs(s.reference_speed_m_s) < kNormalSpeed_m_s) continue;
+    lateral_cm.push_back(100.0 * std::abs(s.lateral_m));
+    heading_deg.push_back(kDeg * std::abs(s.heading_rad));
+  }
+  std::map<std::string, int> ends;
+  std::vector<double> end_cm;
+  std::vector<double> end_deg;
+  int arrived = 0;
+  double driven = 0.0;
+  for (const eval::TrackingRoute& route : r.routes) {
+    ++ends[nav::to_string(route.end)];
+    if (route.end != nav::TrackStatus::kArrived) continue;
+    ++arrived;
+    driven += route.length_m;
+    end_cm.push_back(100.0 * route.end_position_error_m);
+    end_deg.push_back(kDeg * route.end_heading_error_rad);
+  }
+  auto max_of = [](const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); };
+  return {{"routes", r.routes.size()},
+          {"arrived", arrived},
+          {"route_ends", ends},
+          {"driven_m", driven},
+          {"normal_speed_ticks", lateral_cm.size()},
+          {"lateral_cm_median", percentile(lateral_cm, 0.5)},
+          {"lateral_cm_p95", percentile(lateral_cm, 0.95)},
+          {"lateral_cm_max", max_of(lateral_cm)},
+          {"heading_deg_median", percentile(heading_deg, 0.5)},
+          {"heading_deg_p95", percentile(heading_deg, 0.95)},
+          {"heading_deg_max", max_of(heading_deg)},
+          {"moving_lateral_cm_max", max_of(moving_lateral_cm)},
+          {"end_position_cm_median", percentile(end_cm, 0.5)},
+          {"end_position_cm_max", max_of(end_cm)},
+          {"end_heading_deg_max", max_of(end_deg)},
+          {"localization_rmse_cm", 100.0 * r.localization_rmse_m},
+          {"mpc_solve_ms", {{"warm_median", percentile(warm_ms, 0.5)}, {"warm_p99", percentile(warm_ms, 0.99)}, {"warm_max", max_of(warm_ms)},
+                            {"warm_iterations_median", percentile(warm_iterations, 0.5)},
+                            {"cold_median", percentile(cold_ms, 0.5)}, {"cold_p99", percentile(cold_ms, 0.99)},
+                            {"cold_iterations_median", percentile(cold_iterations, 0.5)},
+                            {"rebuilt_median", percentile(rebuilt_ms, 0.5)}, {"rebuilt_p99", percentile(rebuilt_ms, 0.99)}}}};
+}
+
+void append(plot::Series& series, double x, double y) {
+  series.x.push_back(x);
+  series.y.push_back(y);
+}
+void gap(plot::Series& series) { append(series, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()); }
+
+void write_pictures(const std::filesystem::path& out, const sim::Scenario& hall, const eval::TrackingDriveResult& r, std::uint64_t seed) {
+  plot::Series lattice{.name = "planned (lattice)"};
+  plot::Series tracked{.name = "smoothed (tracked)"};
+  plot::Series driven{.name = "driven (truth)"};
+  for (const eval::TrackingRoute& route : r.routes) {
+    for (const nav::PathPoint& p : route.lattice) append(lattice, p.pose.x_m, p.pose.y_m);
+    gap(lattice);
+    for (const nav::PathPoint& p : route.path) append(tracked, p.pose.x_m, p.pose.y_m);
+    gap(tracked);
+  }
+  int route = -1;
+  plot::Series lateral{.name = "lateral error, truth against the path [cm]"};
+  plot::Series localization{.name = "localization error [cm]"};
+  plot::Series heading{.name = "heading error, truth against the path [deg]"};
+  for (const eval::TrackingSample& s : r.samples) {
+    if (s.route != route) {
+      gap(driven);
+      route = s.route;
+    }
+    append(driven, s.truth.x_m, s.truth.y_m);
+    append(lateral, s.t_s, 100.0 * s.lateral_m);
+    append(localization, s.t_s, 100.0 * std::hypot(s.estimate.x_m - s.truth.x_m, s.estimate.y_m - s.truth.y_m));
+    append(heading, s.t_s, kDeg * s.heading_rad);
+  }
+  plot::write_line_plot_png(out / "drive.png", {.title = fmt::format("Planned, smoothed and driven routes (hall seed {})", seed),
+                                                .x_label = "x [m]", .y_label = "y [m]",
+                                                .series = {hall_outline(hall), lattice, tracked, driven}, .width_px = 1200, .height_px = 800});
+  plot::write_line_plot_png(out / "errors.png", {.title = "Tracking and localization errors over the drive (every 20 ms tick)",
+                                                 .x_label = "time [s]", .y_label = "error [cm]", .series = {lateral, localization}});
+  plot::write_line_plot_png(out / "heading_errors.png", {.title = "Heading error over the drive (every 20 ms tick)", .x_label = "time [s]",
+                                                         .y_label = "heading error [deg]", .series = {heading}});
+}
+
+int run_drive(const DriveOptions& options) {
+  auto log = make_console_log();
+  const std::filesystem::path root = options.root.empty() ? data_root() : std::filesystem::path(options.root);
+  const std::filesystem::path file = options.scenario.empty() ? root / "scenarios/warehouse.yaml" : std::filesystem::path(options.scenario);
+  const sim::Scenario base = sim::load_scenario_file(file, root);
+  const Eigen::Vector2d size = options.size.empty() ? base.hall_size_m : parse_size(options.size);
+  const std::filesystem::path out(options.out);
+  std::error_code error;
+  std::filesystem::create_directories(out, error);
+  if (error || !std::filesystem::is_directory(out)) {
+    log->error("eval drive: cannot create the output folder '{}': {}", out.string(), error ? error.message() : "not a folder");
+    return kExitUsage;
+  }
+  const sim::Scenario hall = eval::generated_hall(base, options.seed, size);
+  log->info("eval drive: hall of {:.0f} x {:.0f} m (seed {}), mapping it along its survey route", size.x(), size.y(), options.seed);
+  sim::World mapping_world(hall);
+  eval::MappingDriveConfig mapping;
+  mapping.mapper = eval::mapper_config_for(hall);
+  nav::NdtMapper mapper(mapping.mapper, hall.truck);
+  const eval::MappingDriveResult mapped = eval::run_mapping_drive(mapping_world, sim::survey_route(hall), mapper, mapping);
+  log->info("  mapped: {:.0f} m, {} scans, mapping RMSE {:.1f} cm", mapped.distance_m, mapped.samples.size(),
+            100.0 * eval::trajectory_error(mapped.samples).position_rmse_m);
+
+  eval::TrackingDriveConfig config;
+  config.routes = options.routes;
+  const eval::TrackingDriveResult result =
+      eval::run_tracking_drive(hall, mapper.map(), config, options.seed, [&](const std::string& line) { log->info("  {}", line); });
+  nlohmann::json summary = figures(result);
+  summary["seed"] = options.seed;
+  summary["hall_size_m"] = {size.x(), size.y()};
+  summary["control_rate_hz"] = 1.0 / config.control_period_s;
+  summary["horizon_s"] = config.mpc.steps * config.mpc.step_s;
+  nlohmann::json routes = nlohmann::json::array();
+  for (const eval::TrackingRoute& r : result.routes) {
+    routes.push_back({{"plan", nav::to_string(r.plan)}, {"smooth", nav::to_string(r.smooth)}, {"end", nav::to_string(r.end)},
+                      {"length_m", r.length_m}, {"duration_s", r.duration_s}, {"profile_duration_s", r.profile_duration_s},
+                      {"goal", {r.goal.x_m, r.goal.y_m, r.goal.theta_rad}}, {"end_position_error_m", r.end_position_error_m},
+                      {"end_heading_error_deg", kDeg * r.end_heading_error_rad}});
+  }
+  summary["route_list"] = routes;
+  write_file_atomically(out / "summary.json", summary.dump(2) + "\n");
+  write_pictures(out, hall, result, options.seed);
+  if (options.json) {
+    fmt::print("{}\n", summary.dump(2));
+  } else {
+    const nlohmann::json& solve = summary["mpc_solve_ms"];
+    log->info("eval drive: {} of {} routes arrived ({:.0f} m); at normal speed lateral median {:.2f} cm, p95 {:.2f}, max {:.2f} cm; heading "
+              "median {:.2f} deg, max {:.2f} deg; end {:.1f} cm median, {:.1f} cm max; localization RMSE {:.1f} cm",
+              summary["arrived"].get<int>(), result.routes.size(), summary["driven_m"].get<double>(), summary["lateral_cm_median"].get<double>(),
+              summary["lateral_cm_p95"].get<double>(), summary["lateral_cm_max"].get<double>(), summary["heading_deg_median"].get<double>(),
+              summary["heading_deg_max"].get<double>(), summary["end_position_cm_median"].get<double>(),
+              summary["end_position_cm_max"].get<double>(), summary["localization_rmse_cm"].get<double>());
+    log->info("  MPC solve (25 steps, 50 variables): warm median {:.3f} ms, p99 {:.3f} ms; cold {:.3f} / {:.3f} ms; rebuilt {:.3f} / {:.3f} ms",
+              solve["warm_median"].get<double>(), solve["warm_p99"].get<double>(), solve["cold_median"].get<double>(),
+              solve["cold_p99"].get<double>(), solve["rebuilt_median"].get<double>(), solve["rebuilt_p99"].get<double>());
+    log->info("  wrote {}/{{summary.json, drive.png, errors.png, heading_errors.png}}", out.string());
+  }
+  return summary["arrived"].get<int>() == static_cast<int>(result.routes.size()) ? kExitOk : kExitNotFound;
+}
+
+}  // namespace
+
+void add_eval_drive_command(CLI::App& eval, int& exit_code) {
+  auto options = std::make_shared<DriveOptions>();
+  auto* cmd = eval.add_subcommand("drive", "Plan, smooth and track seeded routes in a mapped, generated hall, localized by NDT-MCL");
+  cmd->add_option("--scenario", options->scenario, "Scenario YAML the hall starts from (default: scenarios/warehouse.yaml)")->check(CLI::ExistingFile);
+  cmd->add_option("--size", options->size, "Hall size WxH in m (default: the scenario's), e.g. 30x20");
+  cmd->add_option("--seed", options->seed, "Seed of the hall, the routes and the localization");
+  cmd->add_option("--routes", options->routes, "Routes driven one after the other")->check(CLI::Range(1, 1000));
+  cmd->add_option("--out", options->out, "Output folder (created)");
+  cmd->add_option("--root", options->root, "Folder that holds models/ and scenarios/")->check(CLI::ExistingDirectory);
+  cmd->add_flag("--json", options->json, "Print one JSON object instead of text");
+  cmd->callback([options, &exit_code] { exit_code = run_drive(*options); });
+}
+
+}  // namespace apple::cli
