@@ -8,3 +8,4 @@ apple_add_test(eval_grasp_trial_test SOURCES test/grasp_trial_test.cpp DEPS appl
 apple_add_test(eval_mapping_drive_test SOURCES test/mapping_drive_test.cpp DEPS apple::eval apple::nav apple::sim fmt::fmt)
 apple_add_test(eval_localize_drive_test SOURCES test/localize_drive_test.cpp DEPS apple::eval apple::nav apple::sim fmt::fmt)
 apple_add_test(eval_plan_queries_test SOURCES test/plan_queries_test.cpp DEPS apple::eval apple::nav apple::sim)
+apple_add_test(eval_tracking_drive_test SOURCES test/tracking_drive_test.cpp DEPS apple::eval apple::nav apple::sim)

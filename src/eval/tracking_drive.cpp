@@ -130,7 +130,7 @@ TrackingDriveResult run_tracking_drive(const sim::Scenario& hall, const nav::Ndt
         (void)truck.command(c.drive);
         if (c.status != nav::TrackStatus::kTracking) break;
         TrackingSample sample{.route = r, .t_s = localized.time_s(), .truth = localized.truth(), .estimate = estimate};
-        const nav::TimedPath::Offset offset = tracker.path().offset_of(sample.truth, c.progress_m, 0.5);
+        const nav::TimedPath::Offset offset = tracker.path().offset_of(sample.truth, c.progress_m, 0.5, &tracker.path().segments()[static_cast<std::size_t>(c.segment)]);
         sample.lateral_m = offset.lateral_m;
         sample.heading_rad = offset.heading_rad;
         sample.reference_speed_m_s = tracker.path().at_time(tracker.path().time_at(c.progress_m)).speed_m_s;

@@ -115,6 +115,7 @@ struct MpcTracker::Impl {
     out.status = status;
     out.drive = {.speed_m_s = 0.0, .steering_rad = std::isfinite(measured.steering_rad) ? measured.steering_rad : 0.0};
     out.progress_m = progress_m;
+    out.segment = segment;
     return out;
   }
 };
@@ -197,6 +198,7 @@ TrackCommand MpcTracker::command(const Pose2& pose, const interfaces::DriveComma
   const double dy = pose.y_m - r0.pose.y_m;
   TrackCommand out;
   out.progress_m = m.progress_m;
+  out.segment = m.segment;
   out.along_error_m = direction * (cr * dx + sr * dy);
   out.lateral_error_m = -sr * dx + cr * dy;
   out.heading_error_rad = wrap_angle(pose.theta_rad - r0.pose.theta_rad);

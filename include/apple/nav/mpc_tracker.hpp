@@ -60,6 +60,7 @@ struct TrackCommand {
   double heading_error_rad = 0.0;
   double along_error_m = 0.0;       // ahead of the reference point, along the travel
   double progress_m = 0.0;          // arc length of the reference point
+  int segment = 0;                  // the direction segment it is on (TimedPath::segments)
   double solve_seconds = 0.0;       // of hqp::solve alone
   int solver_iterations = 0;
   bool steering_in_place = false;   // standing at a segment's start, steering to its first angle

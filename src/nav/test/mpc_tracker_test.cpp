@@ -82,7 +82,7 @@ DriveOutcome drive(const std::vector<PathPoint>& path, std::uint64_t seed, const
     const double reference_speed = tracker.path().at_time(tracker.path().time_at(c.progress_m)).speed_m_s;
     if (std::abs(reference_speed) >= 0.5) {
       // The true pose against the path (the tracker sees only the noisy estimate).
-      const TimedPath::Offset e = tracker.path().offset_of(plant.pose, c.progress_m, 0.5);
+      const TimedPath::Offset e = tracker.path().offset_of(plant.pose, c.progress_m, 0.5, &tracker.path().segments()[static_cast<std::size_t>(c.segment)]);
       out.lateral_m.push_back(std::abs(e.lateral_m));
       out.heading_rad.push_back(std::abs(e.heading_rad));
     }

@@ -1,0 +1,56 @@
+// The driving chain in a small generated warehouse: mapped, then two seeded routes planned from
+// the localization, smoothed and tracked by the MPC on the simulated truck; each arrives, and the
+// truth stays within the 3 cm and 1 deg of the path at normal speed.
+
+#include "apple/eval/tracking_drive.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "apple/core/config.hpp"
+#include "apple/eval/mapping_drive.hpp"
+#include "apple/sim/warehouse.hpp"
+#include "apple/sim/world.hpp"
+
+namespace apple::eval {
+namespace {
+
+TEST(TrackingDrive, RoutesArriveAndTheTruthStaysOnThePath) {
+  const std::string text =
+      "name: small_warehouse\nseed: 4\nrobot:\n  urdf: models/apple/apple_iiwa14.urdf\n  mjcf: models/apple/apple_iiwa14_vf2.xml\n"
+      "  mjcf_actuation: models/apple/apple_iiwa14_vf2_actuation.xml\n  initial_joint_positions: [0.0, -1.2, 0.0, 1.6, 0.0, -1.0, 0.0]\n"
+      "truck: {half_pallet: true}\nwarehouse: {seed: 4, size: [24, 17], floor_pallets: 4, people: 0}\n";
+  const sim::Scenario hall = sim::load_scenario(ConfigNode::parse(text, "small_warehouse.yaml"), APPLE_SOURCE_ROOT);
+  sim::World mapping_world(hall);
+  MappingDriveConfig mapping;
+  mapping.mapper = mapper_config_for(hall);
+  nav::NdtMapper mapper(mapping.mapper, hall.truck);
+  (void)run_mapping_drive(mapping_world, sim::survey_route(hall), mapper, mapping);
+
+  TrackingDriveConfig config;
+  config.routes = 2;
+  config.min_route_m = 6.0;
+  config.time_cold_solves = false;
+  const TrackingDriveResult result = run_tracking_drive(hall, mapper.map(), config, 4);
+  ASSERT_EQ(result.routes.size(), 2U);
+  for (const TrackingRoute& route : result.routes) {
+    EXPECT_EQ(route.plan, nav::PlanStatus::kFound);
+    EXPECT_EQ(route.end, nav::TrackStatus::kArrived) << nav::to_string(route.end);
+    EXPECT_LE(route.end_position_error_m, 0.05);
+    EXPECT_LE(route.end_heading_error_rad, std::numbers::pi / 180.0);
+  }
+  int normal_speed = 0;
+  for (const TrackingSample& s : result.samples) {
+    if (std::abs(s.reference_speed_m_s) < 0.5) continue;
+    ++normal_speed;
+    EXPECT_LE(std::abs(s.lateral_m), 0.03) << "t = " << s.t_s << " s";
+    EXPECT_LE(std::abs(s.heading_rad), std::numbers::pi / 180.0) << "t = " << s.t_s << " s";
+  }
+  EXPECT_GT(normal_speed, 200);
+  EXPECT_LT(result.localization_rmse_m, 0.03);
+}
+
+}  // namespace
+}  // namespace apple::eval
