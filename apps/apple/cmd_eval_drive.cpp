@@ -2,8 +2,8 @@
 // truck's whole driving chain in simulation (docs/nav.md, "Tracking"): a generated hall mapped by
 // the mapping drive, then seeded routes planned from the localization's estimate, smoothed and
 // tracked by the MPC at 50 Hz on the localization (NDT-MCL and wheel odometry), measured against
-// the simulator's truth. Writes DIR/drive.png, DIR/errors.png, DIR/heading_errors.png and
-// DIR/summary.json.
+// the simulator's truth. Writes DIR/drive.png, DIR/errors.png, DIR/heading_errors.png,
+// DIR/samples.csv (every control tick) and DIR/summary.json.
 
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
@@ -194,14 +194,32 @@ int run_drive(const DriveOptions& options) {
   summary["control_rate_hz"] = 1.0 / config.control_period_s;
   summary["horizon_s"] = config.mpc.steps * config.mpc.step_s;
   nlohmann::json routes = nlohmann::json::array();
-  for (const eval::TrackingRoute& r : result.routes) {
+  std::vector<double> route_lateral(result.routes.size(), 0.0);
+  std::vector<double> route_heading(result.routes.size(), 0.0);
+  for (const eval::TrackingSample& s : result.samples) {
+    if (s.steering_in_place || std::abs(s.reference_speed_m_s) < kNormalSpeed_m_s) continue;
+    const auto k = static_cast<std::size_t>(s.route);
+    route_lateral[k] = std::max(route_lateral[k], 100.0 * std::abs(s.lateral_m));
+    route_heading[k] = std::max(route_heading[k], kDeg * std::abs(s.heading_rad));
+  }
+  for (std::size_t k = 0; k < result.routes.size(); ++k) {
+    const eval::TrackingRoute& r = result.routes[k];
     routes.push_back({{"plan", nav::to_string(r.plan)}, {"smooth", nav::to_string(r.smooth)}, {"end", nav::to_string(r.end)},
+                      {"lateral_cm_max", route_lateral[k]}, {"heading_deg_max", route_heading[k]},
                       {"length_m", r.length_m}, {"duration_s", r.duration_s}, {"profile_duration_s", r.profile_duration_s},
                       {"goal", {r.goal.x_m, r.goal.y_m, r.goal.theta_rad}}, {"end_position_error_m", r.end_position_error_m},
                       {"end_heading_error_deg", kDeg * r.end_heading_error_rad}});
   }
   summary["route_list"] = routes;
   write_file_atomically(out / "summary.json", summary.dump(2) + "\n");
+  std::string csv = "route,t_s,truth_x_m,truth_y_m,truth_theta_rad,estimate_x_m,estimate_y_m,estimate_theta_rad,lateral_m,heading_rad,"
+                    "reference_speed_m_s,speed_m_s,solve_ms,cold_solve_ms,iterations,steering_in_place\n";
+  for (const eval::TrackingSample& t : result.samples) {
+    csv += fmt::format("{},{:.3f},{:.4f},{:.4f},{:.5f},{:.4f},{:.4f},{:.5f},{:.5f},{:.5f},{:.3f},{:.3f},{:.4f},{:.4f},{},{}\n", t.route, t.t_s,
+                       t.truth.x_m, t.truth.y_m, t.truth.theta_rad, t.estimate.x_m, t.estimate.y_m, t.estimate.theta_rad, t.lateral_m,
+                       t.heading_rad, t.reference_speed_m_s, t.speed_m_s, t.solve_ms, t.cold_solve_ms, t.iterations, t.steering_in_place ? 1 : 0);
+  }
+  write_file_atomically(out / "samples.csv", csv);
   write_pictures(out, hall, result, options.seed);
   if (options.json) {
     fmt::print("{}\n", summary.dump(2));
@@ -216,7 +234,7 @@ int run_drive(const DriveOptions& options) {
     log->info("  MPC solve (25 steps, 50 variables): warm median {:.3f} ms, p99 {:.3f} ms; cold {:.3f} / {:.3f} ms; rebuilt {:.3f} / {:.3f} ms",
               solve["warm_median"].get<double>(), solve["warm_p99"].get<double>(), solve["cold_median"].get<double>(),
               solve["cold_p99"].get<double>(), solve["rebuilt_median"].get<double>(), solve["rebuilt_p99"].get<double>());
-    log->info("  wrote {}/{{summary.json, drive.png, errors.png, heading_errors.png}}", out.string());
+    log->info("  wrote {}/{{summary.json, samples.csv, drive.png, errors.png, heading_errors.png}}", out.string());
   }
   return summary["arrived"].get<int>() == static_cast<int>(result.routes.size()) ? kExitOk : kExitNotFound;
 }

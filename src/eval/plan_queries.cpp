@@ -2,6 +2,8 @@
 
 #include <fmt/core.h>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -9,6 +11,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "apple/robot/kinematics.hpp"
 #include "apple/sim/warehouse.hpp"
 
 namespace apple::eval {
@@ -91,6 +94,26 @@ std::vector<PlanQuery> random_plan_queries(const nav::LatticePlanner& planner, c
     if (std::hypot(a->x_m - b->x_m, a->y_m - b->y_m) >= min_distance_m) queries.push_back({*a, *b});
   }
   return queries;
+}
+
+nav::Footprint robot_footprint(const sim::Scenario& scenario) {
+  const robot::Model model = robot::Model::from_urdf_file(scenario.urdf);
+  robot::KinematicsData data(model);
+  robot::forward_kinematics(model, scenario.initial_q, data);
+  Eigen::AlignedBox2d arm;
+  for (const robot::LinkCapsule& c : model.capsules()) {
+    const Eigen::Isometry3d& T = data.T_root_link[static_cast<std::size_t>(c.link)];
+    for (const Eigen::Vector3d& end : {Eigen::Vector3d(T * c.a_link), Eigen::Vector3d(T * c.b_link)}) {
+      arm.extend(end.head<2>() - Eigen::Vector2d::Constant(c.radius));
+      arm.extend(end.head<2>() + Eigen::Vector2d::Constant(c.radius));
+    }
+  }
+  nav::Footprint footprint = nav::unloaded_footprint();
+  footprint.name = "unloaded, with the arm";
+  if (!arm.isEmpty()) {
+    footprint.parts.push_back({.x_min_m = arm.min().x(), .x_max_m = arm.max().x(), .y_min_m = arm.min().y(), .y_max_m = arm.max().y()});
+  }
+  return footprint;
 }
 
 }  // namespace apple::eval

@@ -82,10 +82,12 @@ TrackingDriveResult run_tracking_drive(const sim::Scenario& hall, const nav::Ndt
   sim::World world(hall);
   interfaces::TruckDriver& truck = world.truck();
   const interfaces::TruckInfo info = truck.info();
-  const nav::PrimitiveSet set = nav::generate_primitives({}, info.geometry, info.limits, {nav::unloaded_footprint()});
+  // The robot as it drives: the truck and the arm standing out to its side.
+  const nav::Footprint footprint = robot_footprint(hall);
+  const nav::PrimitiveSet set = nav::generate_primitives({}, info.geometry, info.limits, {footprint});
   const nav::CollisionGrid grid = hall_collision_grid(hall, set.collision_cell_m(), config.clearance_m);
   nav::LatticePlanner planner(set, grid, {.time_budget_s = config.plan_budget_s});
-  nav::PathSmoother smoother(grid, nav::unloaded_footprint(), info.geometry, info.limits);
+  nav::PathSmoother smoother(grid, footprint, info.geometry, info.limits);
   nav::MpcTracker tracker(info.geometry, info.limits, config.mpc);
   hqp::HqpWorkspace cold(tracker.stack().n, 6 * config.mpc.steps, 2);
   const std::vector<PlanQuery> goals = random_plan_queries(planner, grid, 50 * config.routes, 5.0, seed);

@@ -161,9 +161,21 @@ constexpr GridSymmetry kSymmetries[] = {
 /// Headings from 0 to 45 degrees: every heading is the image of one of them.
 bool is_base_heading(const GridVector& u) { return u.x >= u.y && u.y >= 0; }
 
+/// Whether the footprint is its own mirror image across the base frame's x axis (y -> -y).
+bool mirror_symmetric(const Footprint& f) {
+  return std::all_of(f.parts.begin(), f.parts.end(), [&](const Rectangle& r) {
+    return std::any_of(f.parts.begin(), f.parts.end(), [&](const Rectangle& q) {
+      return q.x_min_m == r.x_min_m && q.x_max_m == r.x_max_m && q.y_min_m == -r.y_max_m && q.y_max_m == -r.y_min_m;
+    });
+  });
+}
+
 /// The image of primitive p under the symmetry m: positions mapped, turns (and steering) mirrored
-/// by a reflection, swept cells mapped exactly (a cell's centre goes to a cell's centre).
-MotionPrimitive transformed(const MotionPrimitive& p, const GridSymmetry& m, int headings) {
+/// by a reflection, swept cells mapped exactly (a cell's centre goes to a cell's centre). A
+/// reflection mirrors the truck too, so a footprint that is not mirror-symmetric (an arm on one
+/// side) has its cells swept again along the image's samples instead.
+MotionPrimitive transformed(const MotionPrimitive& p, const GridSymmetry& m, int headings, const std::vector<Footprint>& footprints,
+                            double cell_m) {
   MotionPrimitive t = p;
   t.start_heading = m.apply_to_heading(p.start_heading, headings);
   t.end_heading = m.apply_to_heading(p.end_heading, headings);
@@ -179,7 +191,12 @@ MotionPrimitive transformed(const MotionPrimitive& p, const GridSymmetry& m, int
     s.theta_rad = theta_start + m.det() * (s.theta_rad - theta_base);
     s.steering_rad *= m.det();
   }
-  for (std::vector<CellRun>& runs : t.swept) {
+  for (std::size_t f = 0; f < t.swept.size(); ++f) {
+    std::vector<CellRun>& runs = t.swept[f];
+    if (m.det() < 0 && !mirror_symmetric(footprints[f])) {
+      runs = swept_cells(t.samples, footprints[f], cell_m);
+      continue;
+    }
     std::vector<GridVector> cells;
     for (const CellRun& run : runs) {
       for (int x = run.dx_begin; x < run.dx_end; ++x) {
@@ -420,7 +437,7 @@ PrimitiveSet generate_primitives(const LatticeConfig& config, const interfaces::
   for (int h = 0; h < headings; ++h) {
     const BaseHeading b = base_heading_of(h, headings);
     for (const MotionPrimitive& p : base[static_cast<std::size_t>(b.base)]) {
-      MotionPrimitive image = transformed(p, b.symmetry, headings);
+      MotionPrimitive image = transformed(p, b.symmetry, headings, footprints, cell);
       if (config.reverse) {
         by_start[static_cast<std::size_t>(image.end_heading)].push_back(
             reversed(image, config.reverse_cost_factor, limits.max_reverse_speed_m_s, config.collision_cells_per_lattice_cell, headings));

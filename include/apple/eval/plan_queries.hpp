@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "apple/core/pose2.hpp"
+#include "apple/nav/footprint.hpp"
 #include "apple/nav/lattice_planner.hpp"
 #include "apple/sim/scenario.hpp"
 
@@ -24,6 +25,14 @@ namespace apple::eval {
 /// it: they move, and the safety supervisor keeps the truck away from them.
 /// Throws std::invalid_argument for a cell not > 0 or a margin < 0.
 [[nodiscard]] nav::CollisionGrid hall_collision_grid(const sim::Scenario& scenario, double cell_m, double margin_m = 0.0);
+
+/// The outline the simulated robot of `scenario` occupies on the floor while it drives: the
+/// CitiTruck's (nav::unloaded_footprint, FACTS.md) and the arm standing out to its right side in the
+/// scenario's initial posture (the bounding box of the arm's link capsules seen from above, which
+/// also covers its mount). The arm's base sits 0.265 m to the right with its first axis
+/// horizontal, so in any posture it reaches to about 0.6 m, beyond the truck's 0.3 m. Throws as
+/// robot::Model does for a bad URDF.
+[[nodiscard]] nav::Footprint robot_footprint(const sim::Scenario& scenario);
 
 struct PlanQuery {
   Pose2 start;

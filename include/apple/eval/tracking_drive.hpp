@@ -1,6 +1,7 @@
 #pragma once
 // The tracking evaluation of `apple eval drive` (docs/nav.md, "Tracking"): in a mapped hall the
-// simulated truck drives seeded routes, each planned by the lattice planner from where the
+// simulated truck drives seeded routes, each planned for the robot's outline with its arm
+// (robot_footprint, plan_queries.hpp) by the lattice planner from where the
 // localization puts it, smoothed, and tracked by the MPC at the control rate; the pose the tracker
 // sees is NDT-MCL's (10 Hz, on the map of the mapping drive) carried forward by the wheel
 // odometry, so the plant's encoder errors and the localization's errors are both in the loop.

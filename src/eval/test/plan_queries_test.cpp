@@ -8,6 +8,7 @@
 #include <cmath>
 #include <string>
 
+#include "apple/robot/kinematics.hpp"
 #include "apple/sim/scenario.hpp"
 
 namespace apple::eval {
@@ -22,6 +23,29 @@ sim::Scenario warehouse(std::uint64_t seed) {
 bool blocked_at(const nav::CollisionGrid& grid, double x, double y) {
   return grid.is_blocked(static_cast<int>(std::floor((x - grid.origin_m.x()) / grid.cell_m)),
                          static_cast<int>(std::floor((y - grid.origin_m.y()) / grid.cell_m)));
+}
+
+TEST(PlanQueries, TheRobotsFootprintHoldsTheTruckAndEveryArmLinkSeenFromAbove) {
+  const sim::Scenario hall = warehouse(1);
+  const nav::Footprint footprint = robot_footprint(hall);
+  ASSERT_EQ(footprint.parts.size(), 2U);
+  const nav::Rectangle truck = nav::unloaded_footprint().parts.front();
+  EXPECT_EQ(footprint.parts[0].y_min_m, truck.y_min_m);
+  EXPECT_EQ(footprint.parts[0].x_max_m, truck.x_max_m);
+  const nav::Rectangle& arm = footprint.parts[1];
+  EXPECT_LT(arm.y_min_m, -0.5) << "the arm stands out to the right, beyond the truck's 0.3 m";
+  const robot::Model model = robot::Model::from_urdf_file(hall.urdf);
+  robot::KinematicsData data(model);
+  robot::forward_kinematics(model, hall.initial_q, data);
+  for (const robot::LinkCapsule& c : model.capsules()) {
+    const Eigen::Isometry3d& T = data.T_root_link[static_cast<std::size_t>(c.link)];
+    for (const Eigen::Vector3d& p : {Eigen::Vector3d(T * c.a_link), Eigen::Vector3d(T * c.b_link)}) {
+      EXPECT_GE(p.x() - c.radius, arm.x_min_m - 1e-12);
+      EXPECT_LE(p.x() + c.radius, arm.x_max_m + 1e-12);
+      EXPECT_GE(p.y() - c.radius, arm.y_min_m - 1e-12);
+      EXPECT_LE(p.y() + c.radius, arm.y_max_m + 1e-12);
+    }
+  }
 }
 
 TEST(PlanQueries, TheGridBlocksRacksColumnsAndPalletsAndTheirMargin) {

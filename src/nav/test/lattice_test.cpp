@@ -17,8 +17,17 @@ namespace {
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
+/// With a footprint that is not mirror-symmetric (an arm standing out to the right), whose swept
+/// cells a reflection of the lattice must not mirror.
+Footprint one_sided_footprint() {
+  Footprint f = unloaded_footprint();
+  f.name = "one-sided";
+  f.parts.push_back({.x_min_m = 0.0, .x_max_m = 0.55, .y_min_m = -0.7, .y_max_m = -0.2});
+  return f;
+}
+
 const PrimitiveSet& coarse_set() {
-  static const PrimitiveSet set = generate_primitives({}, {}, {}, {unloaded_footprint(), loaded_footprint()});
+  static const PrimitiveSet set = generate_primitives({}, {}, {}, {unloaded_footprint(), loaded_footprint(), one_sided_footprint()});
   return set;
 }
 
