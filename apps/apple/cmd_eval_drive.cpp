@@ -130,7 +130,7 @@ void gap(plot::Series& series) { append(series, std::numeric_limits<double>::qui
 
 void write_pictures(const std::filesystem::path& out, const sim::Scenario& hall, const eval::TrackingDriveResult& r, std::uint64_t seed) {
   plot::Series lattice{.name = "planned (lattice)"};
-  plot::Series tracked{.name = "smoothed (tracked)"};
+  plot::Series tracked{.name = "smoothed (tracked; the driven line lies on it)"};
   plot::Series driven{.name = "driven (truth)"};
   for (const eval::TrackingRoute& route : r.routes) {
     for (const nav::PathPoint& p : route.lattice) append(lattice, p.pose.x_m, p.pose.y_m);
