@@ -1,7 +1,9 @@
-// apple eval drive [--scenario S] [--size WxH] [--seed N] [--routes N] [--out DIR] [--json]: the
+// apple eval drive [--scenario S] [--size WxH] [--seed N] [--routes N] [--obstacle-route K] [--out DIR]
+// [--json]: the
 // truck's whole driving chain in simulation (docs/nav.md, "Tracking"): a generated hall mapped by
 // the mapping drive, then seeded routes planned from the localization's estimate, smoothed and
-// tracked by the MPC at 50 Hz on the localization (NDT-MCL and wheel odometry), measured against
+// tracked by the MPC at 50 Hz on the localization (NDT-MCL and wheel odometry), one of them blocked
+// on the way by a pallet put down on its path (stop, replan, drive on), measured against
 // the simulator's truth. Writes DIR/drive.png, DIR/errors.png, DIR/heading_errors.png,
 // DIR/samples.csv (every control tick) and DIR/summary.json.
 
@@ -42,6 +44,7 @@ struct DriveOptions {
   std::string size;      // "WxH" m; empty: the scenario's hall
   std::uint64_t seed = 1;
   int routes = 5;
+  int obstacle_route = 1;
   std::string out = "drive_out";
   bool json = false;
 };
@@ -132,11 +135,20 @@ void write_pictures(const std::filesystem::path& out, const sim::Scenario& hall,
   plot::Series lattice{.name = "planned (lattice)"};
   plot::Series tracked{.name = "smoothed (tracked; the driven line lies on it)"};
   plot::Series driven{.name = "driven (truth)"};
+  plot::Series obstacles{.name = "pallet put down on the path (in the planner's grid)"};
   for (const eval::TrackingRoute& route : r.routes) {
     for (const nav::PathPoint& p : route.lattice) append(lattice, p.pose.x_m, p.pose.y_m);
     gap(lattice);
     for (const nav::PathPoint& p : route.path) append(tracked, p.pose.x_m, p.pose.y_m);
     gap(tracked);
+    if (route.obstacle_placed) {
+      const double c = std::cos(route.obstacle.theta_rad);
+      const double s = std::sin(route.obstacle.theta_rad);
+      for (const auto& [u, v] : {std::pair{-0.4, -0.6}, {0.4, -0.6}, {0.4, 0.6}, {-0.4, 0.6}, {-0.4, -0.6}}) {
+        append(obstacles, route.obstacle.x_m + c * u - s * v, route.obstacle.y_m + s * u + c * v);
+      }
+      gap(obstacles);
+    }
   }
   int route = -1;
   plot::Series lateral{.name = "lateral error, truth against the path [cm]"};
@@ -154,7 +166,7 @@ void write_pictures(const std::filesystem::path& out, const sim::Scenario& hall,
   }
   plot::write_line_plot_png(out / "drive.png", {.title = fmt::format("Planned, smoothed and driven routes (hall seed {})", seed),
                                                 .x_label = "x [m]", .y_label = "y [m]",
-                                                .series = {hall_outline(hall), lattice, tracked, driven}, .width_px = 1200, .height_px = 800});
+                                                .series = {hall_outline(hall), lattice, tracked, driven, obstacles}, .width_px = 1200, .height_px = 800});
   plot::write_line_plot_png(out / "errors.png", {.title = "Tracking and localization errors over the drive (every 20 ms tick)",
                                                  .x_label = "time [s]", .y_label = "error [cm]", .series = {lateral, localization}});
   plot::write_line_plot_png(out / "heading_errors.png", {.title = "Heading error over the drive (every 20 ms tick)", .x_label = "time [s]",
@@ -186,6 +198,7 @@ int run_drive(const DriveOptions& options) {
 
   eval::TrackingDriveConfig config;
   config.routes = options.routes;
+  config.obstacle_route = options.obstacle_route;
   const eval::TrackingDriveResult result =
       eval::run_tracking_drive(hall, mapper.map(), config, options.seed, [&](const std::string& line) { log->info("  {}", line); });
   nlohmann::json summary = figures(result);
@@ -206,6 +219,7 @@ int run_drive(const DriveOptions& options) {
     const eval::TrackingRoute& r = result.routes[k];
     routes.push_back({{"plan", nav::to_string(r.plan)}, {"smooth", nav::to_string(r.smooth)}, {"end", nav::to_string(r.end)},
                       {"lateral_cm_max", route_lateral[k]}, {"heading_deg_max", route_heading[k]},
+                      {"obstacle_placed", r.obstacle_placed}, {"replans", r.replans}, {"obstacle_touched", r.obstacle_touched},
                       {"length_m", r.length_m}, {"duration_s", r.duration_s}, {"profile_duration_s", r.profile_duration_s},
                       {"goal", {r.goal.x_m, r.goal.y_m, r.goal.theta_rad}}, {"end_position_error_m", r.end_position_error_m},
                       {"end_heading_error_deg", kDeg * r.end_heading_error_rad}});
@@ -248,6 +262,9 @@ void add_eval_drive_command(CLI::App& eval, int& exit_code) {
   cmd->add_option("--size", options->size, "Hall size WxH in m (default: the scenario's), e.g. 30x20");
   cmd->add_option("--seed", options->seed, "Seed of the hall, the routes and the localization");
   cmd->add_option("--routes", options->routes, "Routes driven one after the other")->check(CLI::Range(1, 1000));
+  cmd->add_option("--obstacle-route", options->obstacle_route,
+                  "On this route (0-based; -1: none) a pallet is put down on the path ahead: the truck stops, replans and drives on")
+      ->check(CLI::Range(-1, 1000));
   cmd->add_option("--out", options->out, "Output folder (created)");
   cmd->add_option("--root", options->root, "Folder that holds models/ and scenarios/")->check(CLI::ExistingDirectory);
   cmd->add_flag("--json", options->json, "Print one JSON object instead of text");

@@ -72,6 +72,23 @@ class LocalizedTruck {
   double next_scan_s_ = 0.0;
 };
 
+// A pallet (1.2 x 0.8 m) put down across the path at arc length `at_s_m` (its pose returned): its cells, grown by
+// `margin_m`, blocked in `grid`, and as they are in `contact` (for the check that nothing touched
+// it). Only the planner's grid holds it, as if perception had reported it: the physics does not.
+Pose2 put_down_pallet(const nav::TimedPath& path, double at_s_m, double margin_m, nav::CollisionGrid& grid, nav::CollisionGrid& contact) {
+  const nav::ReferenceState at = path.at_time(path.time_at(at_s_m));
+  const Eigen::Vector2d centre(at.pose.x_m, at.pose.y_m);
+  auto stamp = [&](nav::CollisionGrid& g, double grow) {
+    (void)nav::for_each_covered_cell(g.cell_m, centre - g.origin_m, Eigen::Vector2d(0.4 + grow, 0.6 + grow), at.pose.theta_rad, [&](int x, int y) {
+      if (x >= 0 && y >= 0 && x < g.width && y < g.height) g.blocked[static_cast<std::size_t>(x) + static_cast<std::size_t>(g.width) * static_cast<std::size_t>(y)] = 1;
+      return true;
+    });
+  };
+  stamp(grid, margin_m);
+  stamp(contact, 0.0);
+  return at.pose;
+}
+
 }  // namespace
 
 TrackingDriveResult run_tracking_drive(const sim::Scenario& hall, const nav::NdtMap& map, const TrackingDriveConfig& config,
@@ -85,7 +102,9 @@ TrackingDriveResult run_tracking_drive(const sim::Scenario& hall, const nav::Ndt
   // The robot as it drives: the truck and the arm standing out to its side.
   const nav::Footprint footprint = robot_footprint(hall);
   const nav::PrimitiveSet set = nav::generate_primitives({}, info.geometry, info.limits, {footprint});
-  const nav::CollisionGrid grid = hall_collision_grid(hall, set.collision_cell_m(), config.clearance_m);
+  nav::CollisionGrid grid = hall_collision_grid(hall, set.collision_cell_m(), config.clearance_m);
+  nav::CollisionGrid contact = grid;  // only what is put down on a route, without margin
+  std::fill(contact.blocked.begin(), contact.blocked.end(), 0);
   nav::LatticePlanner planner(set, grid, {.time_budget_s = config.plan_budget_s});
   nav::PathSmoother smoother(grid, footprint, info.geometry, info.limits);
   nav::MpcTracker tracker(info.geometry, info.limits, config.mpc);
@@ -105,32 +124,72 @@ TrackingDriveResult run_tracking_drive(const sim::Scenario& hall, const nav::Ndt
     }
     if (next_goal == goals.size()) break;
     route.goal = goals[next_goal++].goal;
-    const nav::PlannedPath plan = planner.plan(route.start, route.goal);
-    route.plan = plan.status;
-    if (plan.status != nav::PlanStatus::kFound) {
-      say(fmt::format("route {}: no plan ({})", r, nav::to_string(plan.status)));
+    // Plans from where the localization puts the truck, smooths from there with the steering it
+    // has, and hands the path to the tracker. False without a plan.
+    auto plan_from_here = [&]() {
+      const Pose2 from = localized.estimate();
+      const nav::PlannedPath plan = planner.plan(from, route.goal);
+      route.plan = plan.status;
+      if (plan.status != nav::PlanStatus::kFound) return false;
+      route.lattice = nav::path_points(plan, set, grid);
+      const nav::SmoothedPath smoothed = smoother.smooth(route.lattice, from, route.goal, localized.state().steering_rad);
+      route.smooth = smoothed.status;
+      route.path = smoothed.points;
+      tracker.set_path(route.path);
+      return true;
+    };
+    if (!plan_from_here()) {
+      say(fmt::format("route {}: no plan ({})", r, nav::to_string(route.plan)));
       result.routes.push_back(std::move(route));
       continue;
     }
-    route.lattice = nav::path_points(plan, set, grid);
-    const nav::SmoothedPath smoothed = smoother.smooth(route.lattice, route.start, route.goal, localized.state().steering_rad);
-    route.smooth = smoothed.status;
-    route.path = smoothed.points;
-    tracker.set_path(route.path);
     route.length_m = tracker.path().length_m();
     route.profile_duration_s = tracker.path().duration_s();
     const double began = localized.time_s();
-    const double give_up = began + route.profile_duration_s + config.route_margin_s;
+    double give_up = began + route.profile_duration_s + config.route_margin_s;
     double next_control = began;
+    bool stopping = false;  // for something on the path ahead, before replanning
     while (localized.time_s() < give_up) {
       if (localized.time_s() + 1e-9 >= next_control) {
         next_control += config.control_period_s;
         const Pose2 estimate = localized.estimate();
         const interfaces::TruckState& state = localized.state();
-        const nav::TrackCommand c = tracker.command(estimate, {state.speed_m_s, state.steering_rad}, config.control_period_s);
+        nav::TrackCommand c = tracker.command(estimate, {state.speed_m_s, state.steering_rad}, config.control_period_s);
         route.end = c.status;
+        if (c.status != nav::TrackStatus::kTracking) {
+          (void)truck.command(c.drive);
+          break;
+        }
+        if (r == config.obstacle_route && !route.obstacle_placed && c.progress_m >= config.obstacle_after_m &&
+            tracker.path().length_m() - c.progress_m > config.obstacle_ahead_m + 3.0) {
+          route.obstacle = put_down_pallet(tracker.path(), c.progress_m + config.obstacle_ahead_m, config.clearance_m, grid, contact);
+          planner.grid_changed();
+          smoother.grid_changed();
+          route.obstacle_placed = true;
+          say(fmt::format("route {}: a pallet put down on the path {:.1f} m ahead", r, config.obstacle_ahead_m));
+        }
+        // Something on the path within the braking distance and a margin: stop, then replan.
+        const double braking_m = state.speed_m_s * state.speed_m_s / (2.0 * 0.5 * info.limits.max_acceleration_m_s2);
+        if (!stopping && nav::distance_to_blocked(tracker.path(), c.progress_m, config.lookahead_m, grid, footprint) <= braking_m + config.stop_margin_m) {
+          stopping = true;
+        }
+        if (stopping) {
+          c.drive = {0.0, state.steering_rad};
+          if (std::abs(state.speed_m_s) < config.mpc.stopped_m_s) {
+            stopping = false;
+            ++route.replans;
+            if (!plan_from_here()) {
+              route.end = nav::TrackStatus::kNoPath;
+              say(fmt::format("route {}: blocked, and no plan round it ({})", r, nav::to_string(route.plan)));
+              break;
+            }
+            say(fmt::format("route {}: replanned round what blocks the path ({:.1f} m)", r, tracker.path().length_m()));
+            give_up = localized.time_s() + tracker.path().duration_s() + config.route_margin_s;
+            continue;
+          }
+        }
         (void)truck.command(c.drive);
-        if (c.status != nav::TrackStatus::kTracking) break;
+        if (nav::footprint_blocked(contact, footprint, localized.truth())) route.obstacle_touched = true;
         TrackingSample sample{.route = r, .t_s = localized.time_s(), .truth = localized.truth(), .estimate = estimate};
         const nav::TimedPath::Offset offset = tracker.path().offset_of(sample.truth, c.progress_m, 0.5, &tracker.path().segments()[static_cast<std::size_t>(c.segment)]);
         sample.lateral_m = offset.lateral_m;

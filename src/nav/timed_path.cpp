@@ -155,6 +155,15 @@ TimedPath::Offset TimedPath::offset_of(const Pose2& pose, double near_s_m, doubl
   return best;
 }
 
+double distance_to_blocked(const TimedPath& path, double from_m, double lookahead_m, const CollisionGrid& grid, const Footprint& footprint) {
+  for (const TimedPoint& p : path.points()) {
+    if (p.s_m < from_m) continue;
+    if (p.s_m > from_m + lookahead_m) break;
+    if (footprint_blocked(grid, footprint, p.point.pose)) return p.s_m - from_m;
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
 double TimedPath::time_at(double s_m) const {
   const double s = std::clamp(s_m, 0.0, length_m());
   auto after = std::upper_bound(points_.begin(), points_.end(), s, [](double value, const TimedPoint& p) { return value < p.s_m; });

@@ -39,6 +39,16 @@ struct TrackingDriveConfig {
   double initial_sigma_m = 0.05;       // the particles start around the truth with this spread
   double initial_sigma_rad = 0.01;
   bool time_cold_solves = true;        // also solve every tick's QP cold and rebuilt, for the comparison
+  // The blocked path: on route `obstacle_route` (-1: none), once the truck is obstacle_after_m
+  // along, a pallet is put down across its path obstacle_ahead_m ahead (in the planner's grid, as
+  // perception would report it). Every tick the path is checked lookahead_m ahead; the truck
+  // stops when the first blocked pose is within its braking distance and stop_margin_m, replans
+  // from where it stands and drives on.
+  int obstacle_route = -1;
+  double obstacle_after_m = 3.0;
+  double obstacle_ahead_m = 5.0;
+  double lookahead_m = 8.0;
+  double stop_margin_m = 0.5;
 };
 
 /// One control tick.
@@ -65,14 +75,18 @@ struct TrackingRoute {
   nav::PlanStatus plan = nav::PlanStatus::kUnreachable;
   nav::SmoothStatus smooth = nav::SmoothStatus::kNoPath;
   nav::TrackStatus end = nav::TrackStatus::kNoPath;  // the tracker's last status
-  double length_m = 0.0;          // of the driven path
+  double length_m = 0.0;          // of the path first planned
   double profile_duration_s = 0.0;
   double duration_s = 0.0;        // until arrived or given up
   Pose2 final_truth{};
   double end_position_error_m = 0.0;  // truth against the goal
   double end_heading_error_rad = 0.0;
-  std::vector<nav::PathPoint> lattice{};  // the planned path
-  std::vector<nav::PathPoint> path{};     // what was tracked (smoothed, or the lattice path)
+  std::vector<nav::PathPoint> lattice{};  // the (last) planned path
+  std::vector<nav::PathPoint> path{};     // what was tracked last (smoothed, or the lattice path)
+  bool obstacle_placed = false;   // a pallet was put down on this route's path
+  Pose2 obstacle{};               // its centre, its 1.2 m across the path
+  int replans = 0;                // for a blocked path
+  bool obstacle_touched = false;  // the truth's footprint overlapped it
 };
 
 struct TrackingDriveResult {

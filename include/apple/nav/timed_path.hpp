@@ -12,6 +12,8 @@
 
 #include "apple/core/pose2.hpp"
 #include "apple/interfaces/truck_driver.hpp"
+#include "apple/nav/collision_grid.hpp"
+#include "apple/nav/footprint.hpp"
 #include "apple/nav/lattice_planner.hpp"
 
 namespace apple::nav {
@@ -47,6 +49,15 @@ struct ReferenceState {
   double steering_rate_rad_s = 0.0;  // d steering / dt
   bool reverse = false;
 };
+
+class TimedPath;
+
+/// How far along `path` from arc length `from_m`, within `lookahead_m`, the first pose is whose
+/// `footprint` overlaps a blocked cell of `grid` (the path's points tested one by one, at most
+/// 5 cm apart as the smoother writes them); infinity when none is. What a driver checks every
+/// tick after the grid changed: a person or a pallet on the path ahead.
+[[nodiscard]] double distance_to_blocked(const TimedPath& path, double from_m, double lookahead_m, const CollisionGrid& grid,
+                                         const Footprint& footprint);
 
 class TimedPath {
  public:

@@ -1,6 +1,8 @@
 // The driving chain in a small generated warehouse: mapped, then two seeded routes planned from
-// the localization, smoothed and tracked by the MPC on the simulated truck; each arrives, and the
-// truth stays within the 3 cm and 1 deg of the path at normal speed.
+// the localization, smoothed and tracked by the MPC on the simulated truck, the first blocked on
+// the way by a pallet put down on its path; the truck stops short of it, replans and drives on,
+// each route arrives, and the truth stays within the 3 cm and 1 deg of the path at
+// normal speed.
 
 #include "apple/eval/tracking_drive.hpp"
 
@@ -17,7 +19,7 @@
 namespace apple::eval {
 namespace {
 
-TEST(TrackingDrive, RoutesArriveAndTheTruthStaysOnThePath) {
+TEST(TrackingDrive, RoutesArriveRoundABlockedPathAndTheTruthStaysOnThePath) {
   const std::string text =
       "name: small_warehouse\nseed: 4\nrobot:\n  urdf: models/apple/apple_iiwa14.urdf\n  mjcf: models/apple/apple_iiwa14_vf2.xml\n"
       "  mjcf_actuation: models/apple/apple_iiwa14_vf2_actuation.xml\n  initial_joint_positions: [0.0, -1.2, 0.0, 1.6, 0.0, -1.0, 0.0]\n"
@@ -31,10 +33,17 @@ TEST(TrackingDrive, RoutesArriveAndTheTruthStaysOnThePath) {
 
   TrackingDriveConfig config;
   config.routes = 2;
-  config.min_route_m = 6.0;
+  config.min_route_m = 8.0;
   config.time_cold_solves = false;
+  // The first route is blocked on the way: a pallet put down 5 m ahead of the truck.
+  config.obstacle_route = 0;
+  config.obstacle_after_m = 1.5;
   const TrackingDriveResult result = run_tracking_drive(hall, mapper.map(), config, 4);
   ASSERT_EQ(result.routes.size(), 2U);
+  EXPECT_TRUE(result.routes[0].obstacle_placed);
+  EXPECT_GE(result.routes[0].replans, 1) << "stopped for the pallet and planned round it";
+  EXPECT_FALSE(result.routes[0].obstacle_touched);
+  EXPECT_EQ(result.routes[1].replans, 0);
   for (const TrackingRoute& route : result.routes) {
     EXPECT_EQ(route.plan, nav::PlanStatus::kFound);
     EXPECT_EQ(route.end, nav::TrackStatus::kArrived) << nav::to_string(route.end);

@@ -73,6 +73,26 @@ TEST(TimedPath, KeepsTheLimitsAndStopsAtCuspsAndTheEnd) {
   }
 }
 
+TEST(TimedPath, FindsTheFirstBlockedPoseAhead) {
+  // A straight path along y = 2 m in an empty 20 x 4 m grid; a box across it from x = 8 m.
+  CollisionGrid grid{.cell_m = 0.1, .origin_m = {0.0, 0.0}, .width = 200, .height = 40, .blocked = std::vector<std::uint8_t>(8000, 0)};
+  std::vector<PathPoint> line;
+  for (int i = 0; i <= 300; ++i) line.push_back({.pose = {1.0 + 0.05 * i, 2.0, 0.0}});
+  const TimedPath path(line, {}, {});
+  const Footprint truck = unloaded_footprint();
+  EXPECT_TRUE(std::isinf(distance_to_blocked(path, 0.0, 20.0, grid, truck)));
+  for (int y = 15; y < 25; ++y) {
+    for (int x = 80; x < 85; ++x) grid.blocked[static_cast<std::size_t>(x + 200 * y)] = 1;
+  }
+  // The footprint reaches 1.9 m ahead of the reference point: the first pose touching x = 8 m is
+  // at x = 6.1 m, 5.1 m along from the path's start.
+  const double d = distance_to_blocked(path, 0.0, 20.0, grid, truck);
+  EXPECT_NEAR(d, 5.1, 0.06);
+  EXPECT_NEAR(distance_to_blocked(path, 2.0, 20.0, grid, truck), d - 2.0, 1e-9);
+  EXPECT_TRUE(std::isinf(distance_to_blocked(path, 0.0, 4.0, grid, truck))) << "beyond the look-ahead";
+  EXPECT_EQ(distance_to_blocked(path, 6.0, 20.0, grid, truck), 0.0) << "standing in it";
+}
+
 TEST(TimedPath, RefusesBadInput) {
   std::vector<PathPoint> path{{.pose = {0.0, 0.0, 0.0}}, {.pose = {0.05, 0.0, 0.0}}};
   EXPECT_NO_THROW(TimedPath(path, {}, {}));
