@@ -19,10 +19,8 @@
 #include <map>
 #include <memory>
 #include <numbers>
-#include <sstream>
 
 #include "apple/core/atomic_file.hpp"
-#include "apple/core/data_root.hpp"
 #include "apple/core/log.hpp"
 #include "apple/core/statistics.hpp"
 #include "apple/eval/mapping_drive.hpp"
@@ -33,7 +31,7 @@
 #include "apple/sim/world.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"
-#include "hall_outline.hpp"
+#include "hall_commands.hpp"
 
 namespace apple::cli {
 namespace {
@@ -53,17 +51,6 @@ struct DriveOptions {
 // for normal speed; the slow ends of a route are the docking's business).
 constexpr double kNormalSpeed_m_s = 0.5;
 constexpr double kDeg = 180.0 / std::numbers::pi;
-
-Eigen::Vector2d parse_size(const std::string& text) {
-  double w = 0.0;
-  double h = 0.0;
-  char x = 0;
-  std::istringstream in(text);
-  if (!(in >> w >> x >> h) || x != 'x' || !in.eof() || !(w >= 22.0 && h >= 16.0 && w <= 200.0 && h <= 200.0)) {
-    throw std::invalid_argument(fmt::format("--size '{}': expected WxH in m, each in [22, 200] x [16, 200] (e.g. 30x20)", text));
-  }
-  return {w, h};
-}
 
 nlohmann::json figures(const eval::TrackingDriveResult& r) {
   std::vector<double> lateral_cm;
@@ -175,15 +162,11 @@ void write_pictures(const std::filesystem::path& out, const sim::Scenario& hall,
 
 int run_drive(const DriveOptions& options) {
   auto log = make_console_log();
-  const std::filesystem::path root = options.root.empty() ? data_root() : std::filesystem::path(options.root);
-  const std::filesystem::path file = options.scenario.empty() ? root / "scenarios/warehouse.yaml" : std::filesystem::path(options.scenario);
-  const sim::Scenario base = sim::load_scenario_file(file, root);
-  const Eigen::Vector2d size = options.size.empty() ? base.hall_size_m : parse_size(options.size);
+  const sim::Scenario base = load_base_scenario(options.scenario, options.root);
+  const Eigen::Vector2d size = options.size.empty() ? base.hall_size_m : parse_hall_size(options.size, 200.0);
   const std::filesystem::path out(options.out);
-  std::error_code error;
-  std::filesystem::create_directories(out, error);
-  if (error || !std::filesystem::is_directory(out)) {
-    log->error("eval drive: cannot create the output folder '{}': {}", out.string(), error ? error.message() : "not a folder");
+  if (std::string error; !create_output_folder(out, error)) {
+    log->error("eval drive: cannot create the output folder '{}': {}", out.string(), error);
     return kExitUsage;
   }
   const sim::Scenario hall = eval::generated_hall(base, options.seed, size);

@@ -17,10 +17,8 @@
 #include <map>
 #include <memory>
 #include <numbers>
-#include <sstream>
 
 #include "apple/core/atomic_file.hpp"
-#include "apple/core/data_root.hpp"
 #include "apple/core/log.hpp"
 #include "apple/core/statistics.hpp"
 #include "apple/eval/plan_queries.hpp"
@@ -29,7 +27,7 @@
 #include "apple/nav/path_smoother.hpp"
 #include "apple/plot/line_plot.hpp"
 #include "commands.hpp"
-#include "hall_outline.hpp"
+#include "hall_commands.hpp"
 #include "exit_codes.hpp"
 
 namespace apple::cli {
@@ -96,17 +94,6 @@ nlohmann::json smoothing_figures(const std::vector<QueryResult>& results) {
           {"length_ratio_median", percentile(length_ratio, 0.5)}};
 }
 
-Eigen::Vector2d parse_size(const std::string& text) {
-  double w = 0.0;
-  double h = 0.0;
-  char x = 0;
-  std::istringstream in(text);
-  if (!(in >> w >> x >> h) || x != 'x' || !in.eof() || !(w >= 22.0 && h >= 16.0 && w <= 500.0 && h <= 500.0)) {
-    throw std::invalid_argument(fmt::format("--size '{}': expected WxH in m, each in [22, 500] x [16, 500] (e.g. 50x30)", text));
-  }
-  return {w, h};
-}
-
 nlohmann::json figures(const std::vector<QueryResult>& results) {
   std::vector<double> ms;
   std::vector<double> first_ms;
@@ -152,16 +139,11 @@ nlohmann::json figures(const std::vector<QueryResult>& results) {
 
 int run_plan(const PlanOptions& options) {
   auto log = make_console_log();
-  const std::filesystem::path root = options.root.empty() ? data_root() : std::filesystem::path(options.root);
-  const std::filesystem::path file = options.scenario.empty() ? root / "scenarios/warehouse.yaml" : std::filesystem::path(options.scenario);
-  const sim::Scenario base = sim::load_scenario_file(file, root);
-  const Eigen::Vector2d size = options.size.empty() ? base.hall_size_m : parse_size(options.size);
-  // The output folder first: an unwritable one is bad input, found before the work.
+  const sim::Scenario base = load_base_scenario(options.scenario, options.root);
+  const Eigen::Vector2d size = options.size.empty() ? base.hall_size_m : parse_hall_size(options.size, 500.0);
   const std::filesystem::path out(options.out);
-  std::error_code error;
-  std::filesystem::create_directories(out, error);
-  if (error || !std::filesystem::is_directory(out)) {
-    log->error("eval plan: cannot create the output folder '{}': {}", out.string(), error ? error.message() : "not a folder");
+  if (std::string error; !create_output_folder(out, error)) {
+    log->error("eval plan: cannot create the output folder '{}': {}", out.string(), error);
     return kExitUsage;
   }
   const nav::PrimitiveSet set = nav::generate_primitives({}, {}, {}, {nav::unloaded_footprint(), nav::loaded_footprint()});

@@ -1,0 +1,62 @@
+#include "hall_commands.hpp"
+
+#include <fmt/core.h>
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <system_error>
+#include <utility>
+
+#include "apple/core/data_root.hpp"
+
+namespace apple::cli {
+
+sim::Scenario load_base_scenario(const std::string& scenario, const std::string& root) {
+  const std::filesystem::path data = root.empty() ? data_root() : std::filesystem::path(root);
+  const std::filesystem::path file = scenario.empty() ? data / "scenarios/warehouse.yaml" : std::filesystem::path(scenario);
+  return sim::load_scenario_file(file, data);
+}
+
+Eigen::Vector2d parse_hall_size(const std::string& text, double max_m) {
+  double w = 0.0;
+  double h = 0.0;
+  char x = 0;
+  std::istringstream in(text);
+  if (!(in >> w >> x >> h) || x != 'x' || !in.eof() || !(w >= 22.0 && h >= 16.0 && w <= max_m && h <= max_m)) {
+    throw std::invalid_argument(fmt::format("--size '{}': expected WxH in m, each in [22, {:.0f}] x [16, {:.0f}] (e.g. 50x30)", text, max_m, max_m));
+  }
+  return {w, h};
+}
+
+bool create_output_folder(const std::filesystem::path& out, std::string& error) {
+  std::error_code code;
+  std::filesystem::create_directories(out, code);
+  if (!code && std::filesystem::is_directory(out)) return true;
+  error = code ? code.message() : "not a folder";
+  return false;
+}
+
+plot::Series hall_outline(const sim::Scenario& s) {
+  plot::Series out{.name = "walls, racks, columns, pallets"};
+  auto rectangle = [&](double cx, double cy, double hx, double hy, double theta) {
+    const double c = std::cos(theta);
+    const double sn = std::sin(theta);
+    for (const auto& [u, v] : {std::pair{-1.0, -1.0}, {1.0, -1.0}, {1.0, 1.0}, {-1.0, 1.0}, {-1.0, -1.0}}) {
+      out.x.push_back(cx + c * u * hx - sn * v * hy);
+      out.y.push_back(cy + sn * u * hx + c * v * hy);
+    }
+    out.x.push_back(std::numeric_limits<double>::quiet_NaN());
+    out.y.push_back(std::numeric_limits<double>::quiet_NaN());
+  };
+  rectangle(0.0, 0.0, 0.5 * s.hall_size_m.x(), 0.5 * s.hall_size_m.y(), 0.0);
+  for (const Eigen::Vector2d& p : s.pillars) rectangle(p.x(), p.y(), 0.2, 0.2, 0.0);
+  for (const sim::RackSpec& r : s.racks) rectangle(r.pose.x_m, r.pose.y_m, 0.5 * r.size_m.x(), 0.5 * r.size_m.y(), r.pose.theta_rad);
+  for (const sim::PalletSpec& p : s.pallets) {
+    rectangle(p.pose.x_m, p.pose.y_m, 0.5 * p.geometry.length_m, 0.5 * p.geometry.width_m, p.pose.theta_rad);
+  }
+  return out;
+}
+
+}  // namespace apple::cli

@@ -1,0 +1,31 @@
+#pragma once
+// What the evaluations in generated halls (`apple eval plan`, `apple eval drive`) share: the
+// scenario they start from, the hall size option, the output folder, and the hall from above.
+
+#include <filesystem>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "apple/plot/line_plot.hpp"
+#include "apple/sim/scenario.hpp"
+
+namespace apple::cli {
+
+/// The scenario file `scenario` (empty: scenarios/warehouse.yaml under `root`, or under the data
+/// root when `root` is empty). Throws as sim::load_scenario_file does.
+[[nodiscard]] sim::Scenario load_base_scenario(const std::string& scenario, const std::string& root);
+
+/// "WxH" in m, each side in [22, max_m] x [16, max_m]. Throws std::invalid_argument naming the
+/// option and the text otherwise.
+[[nodiscard]] Eigen::Vector2d parse_hall_size(const std::string& text, double max_m);
+
+/// Creates `out` (and its parents); false, with `error` saying why, when it cannot be made a
+/// folder: an unwritable output is bad input, to be found before the work.
+[[nodiscard]] bool create_output_folder(const std::filesystem::path& out, std::string& error);
+
+/// Outlines of the hall's walls, racks, columns and floor pallets as one series of closed
+/// polylines (hall frame, m).
+[[nodiscard]] plot::Series hall_outline(const sim::Scenario& scenario);
+
+}  // namespace apple::cli
