@@ -98,6 +98,7 @@ struct MpcTracker::Impl {
   std::optional<TimedPath> path;
   int segment = 0;
   double progress_m = 0.0;
+  int steered_segment = -1;  // the last segment whose start was steered to standing
   hqp::Stack stack;
   hqp::HqpWorkspace workspace;
   std::vector<Eigen::MatrixXd> gamma;  // (N + 1) of (5 x 2N): the states' sensitivity to the inputs
@@ -134,6 +135,7 @@ void MpcTracker::set_path(std::span<const PathPoint> path) {
   impl_->path.emplace(path, impl_->geometry, impl_->limits, impl_->config.profile);
   impl_->segment = 0;
   impl_->progress_m = 0.0;
+  impl_->steered_segment = -1;
   impl_->workspace.reset_warm_start();
 }
 
@@ -167,10 +169,14 @@ TrackCommand MpcTracker::command(const Pose2& pose, const interfaces::DriveComma
   }
   const TimedPath::Segment& seg = path.segments()[static_cast<std::size_t>(m.segment)];
   const double direction = seg.reverse ? -1.0 : 1.0;
-  // At the segment's first point, standing: steer to the segment's first steering angle first.
+  // At the segment's first point, standing: steer to the segment's first steering angle first,
+  // once per segment (re-engaged, it would fight the tracker's own corrections while it creeps
+  // off the start).
   const TimedPoint& entry = pts[static_cast<std::size_t>(seg.first + 1)];
-  if (m.progress_m - pts[static_cast<std::size_t>(seg.first)].s_m <= c.cusp_tolerance_m &&
-      std::abs(measured.steering_rad - entry.point.steering_rad) > c.steer_in_place_tolerance_rad) {
+  if (m.steered_segment < m.segment && std::abs(measured.steering_rad - entry.point.steering_rad) <= c.steer_in_place_tolerance_rad) {
+    m.steered_segment = m.segment;
+  }
+  if (m.steered_segment < m.segment && m.progress_m - pts[static_cast<std::size_t>(seg.first)].s_m <= c.cusp_tolerance_m) {
     TrackCommand steer = m.stop(TrackStatus::kTracking, measured);
     steer.drive.steering_rad = entry.point.steering_rad;
     steer.steering_in_place = true;

@@ -116,10 +116,13 @@ ReferenceState TimedPath::at_time(double t_s) const {
   const double turn = wrap_angle(b.point.pose.theta_rad - a.point.pose.theta_rad);
   r.pose = {a.point.pose.x_m + u * (b.point.pose.x_m - a.point.pose.x_m), a.point.pose.y_m + u * (b.point.pose.y_m - a.point.pose.y_m),
             a.point.pose.theta_rad + u * turn};
-  r.steering_rad = a.point.steering_rad + u * (b.point.steering_rad - a.point.steering_rad);
+  // Leaving a segment's first point (the start, a cusp) the truck already has the steering of
+  // the step it takes: it steered there standing.
+  const bool leaves_segment_start = &a == &points_.front() || a.point.reverse != b.point.reverse;
+  r.steering_rad = leaves_segment_start ? b.point.steering_rad : a.point.steering_rad + u * (b.point.steering_rad - a.point.steering_rad);
   r.speed_m_s = a.speed_m_s + u * (b.speed_m_s - a.speed_m_s);
   r.acceleration_m_s2 = dt > 0.0 ? (b.speed_m_s - a.speed_m_s) / dt : 0.0;
-  r.steering_rate_rad_s = dt > 0.0 ? (b.point.steering_rad - a.point.steering_rad) / dt : 0.0;
+  r.steering_rate_rad_s = dt > 0.0 && !leaves_segment_start ? (b.point.steering_rad - a.point.steering_rad) / dt : 0.0;
   r.reverse = b.point.reverse;
   if (t >= duration_s()) {
     r.speed_m_s = 0.0;
