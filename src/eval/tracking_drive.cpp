@@ -118,10 +118,12 @@ TrackingDriveResult run_tracking_drive(const sim::Scenario& hall, const nav::Ndt
   std::size_t next_goal = 0;
   for (int r = 0; r < config.routes; ++r) {
     TrackingRoute route{.start = localized.estimate()};
-    while (next_goal < goals.size() && std::hypot(goals[next_goal].goal.x_m - route.start.x_m, goals[next_goal].goal.y_m - route.start.y_m) <
-                                           config.min_route_m) {
-      ++next_goal;
-    }
+    // The next goal far enough away and still free (a pallet put down on an earlier route may
+    // stand on it).
+    auto unsuitable = [&](const Pose2& goal) {
+      return std::hypot(goal.x_m - route.start.x_m, goal.y_m - route.start.y_m) < config.min_route_m || planner.is_blocked(planner.snap(goal));
+    };
+    while (next_goal < goals.size() && unsuitable(goals[next_goal].goal)) ++next_goal;
     if (next_goal == goals.size()) break;
     route.goal = goals[next_goal++].goal;
     // Plans from where the localization puts the truck, smooths from there with the steering it
