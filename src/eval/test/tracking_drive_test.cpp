@@ -11,20 +11,16 @@
 #include <cmath>
 #include <numbers>
 
-#include "apple/core/config.hpp"
 #include "apple/eval/mapping_drive.hpp"
 #include "apple/sim/warehouse.hpp"
 #include "apple/sim/world.hpp"
+#include "small_warehouse.hpp"
 
 namespace apple::eval {
 namespace {
 
 TEST(TrackingDrive, RoutesArriveRoundABlockedPathAndTheTruthStaysOnThePath) {
-  const std::string text =
-      "name: small_warehouse\nseed: 4\nrobot:\n  urdf: models/apple/apple_iiwa14.urdf\n  mjcf: models/apple/apple_iiwa14_vf2.xml\n"
-      "  mjcf_actuation: models/apple/apple_iiwa14_vf2_actuation.xml\n  initial_joint_positions: [0.0, -1.2, 0.0, 1.6, 0.0, -1.0, 0.0]\n"
-      "truck: {half_pallet: true}\nwarehouse: {seed: 4, size: [24, 17], floor_pallets: 4, people: 0}\n";
-  const sim::Scenario hall = sim::load_scenario(ConfigNode::parse(text, "small_warehouse.yaml"), APPLE_SOURCE_ROOT);
+  const sim::Scenario hall = small_warehouse(4);
   sim::World mapping_world(hall);
   MappingDriveConfig mapping;
   mapping.mapper = mapper_config_for(hall);

@@ -10,19 +10,10 @@
 #include <random>
 #include <vector>
 
+#include "planning_fixtures.hpp"
+
 namespace apple::nav {
 namespace {
-
-const PrimitiveSet& primitive_set() {
-  static const PrimitiveSet set = generate_primitives({}, {}, {}, {unloaded_footprint(), loaded_footprint()});
-  return set;
-}
-
-/// The set's free-space costs, built once for all the planners here.
-const std::shared_ptr<const FreeSpaceCosts>& costs() {
-  static const auto shared = std::make_shared<const FreeSpaceCosts>(primitive_set());
-  return shared;
-}
 
 /// A hall of `width_m` x `height_m` at 0.1 m, its border blocked, with axis-aligned boxes
 /// (x_min, y_min, x_max, y_max in m) blocked.

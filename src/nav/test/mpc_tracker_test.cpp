@@ -20,15 +20,10 @@
 #include "apple/nav/lattice_planner.hpp"
 #include "apple/nav/path_smoother.hpp"
 #include "apple/nav/tricycle.hpp"
-#include "random_hall.hpp"
+#include "planning_fixtures.hpp"
 
 namespace apple::nav {
 namespace {
-
-const PrimitiveSet& primitive_set() {
-  static const PrimitiveSet set = generate_primitives({}, {}, {}, {unloaded_footprint()});
-  return set;
-}
 
 // The truck as the tracker meets it: commands ramp within the limits; the encoders read the
 // steering 4 mrad off and the wheel's distance 0.4 % short; the truck understeers with the
@@ -97,14 +92,13 @@ DriveOutcome drive(const std::vector<PathPoint>& path, std::uint64_t seed, const
 
 TEST(MpcTracker, FollowsSmoothedPathsInRandomHallsWithinThreeCentimetresAndOneDegree) {
   const PrimitiveSet& set = primitive_set();
-  const auto costs = std::make_shared<const FreeSpaceCosts>(set);
   std::vector<double> lateral;
   std::vector<double> heading;
   int drives = 0;
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {
     std::mt19937_64 rng(seed);
     const CollisionGrid grid = random_hall(rng, 14);
-    LatticePlanner planner(set, grid, {.time_budget_s = 0.2}, costs);
+    LatticePlanner planner(set, grid, {.time_budget_s = 0.2}, costs());
     PathSmoother smoother(grid, unloaded_footprint(), {}, {}, {.time_budget_s = 60.0});
     for (int q = 0; q < 4; ++q) {
       const Pose2 start = free_pose(rng, grid, unloaded_footprint());

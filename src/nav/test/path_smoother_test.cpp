@@ -17,20 +17,10 @@
 #include <vector>
 
 #include "apple/nav/lattice_planner.hpp"
-#include "random_hall.hpp"
+#include "planning_fixtures.hpp"
 
 namespace apple::nav {
 namespace {
-
-const PrimitiveSet& primitive_set() {
-  static const PrimitiveSet set = generate_primitives({}, {}, {}, {unloaded_footprint(), loaded_footprint()});
-  return set;
-}
-
-const std::shared_ptr<const FreeSpaceCosts>& costs() {
-  static const auto shared = std::make_shared<const FreeSpaceCosts>(primitive_set());
-  return shared;
-}
 
 // Heading change predicted by the steering between consecutive points, against the one the poses show.
 double worst_motion_error(const std::vector<PathPoint>& points, double wheelbase_m) {

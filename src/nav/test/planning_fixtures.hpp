@@ -1,15 +1,31 @@
 #pragma once
-// Seeded random halls and free poses for the smoother's and the tracker's tests.
+// What the planner's, the smoother's and the tracker's tests share: the default primitive set
+// (both footprints) with its free-space costs, built once per test program, and seeded random
+// halls with free poses in them.
 
 #include <cstdint>
+#include <memory>
 #include <numbers>
 #include <random>
 
 #include "apple/core/pose2.hpp"
 #include "apple/nav/collision_grid.hpp"
 #include "apple/nav/footprint.hpp"
+#include "apple/nav/free_space_costs.hpp"
+#include "apple/nav/lattice.hpp"
 
 namespace apple::nav {
+
+inline const PrimitiveSet& primitive_set() {
+  static const PrimitiveSet set = generate_primitives({}, {}, {}, {unloaded_footprint(), loaded_footprint()});
+  return set;
+}
+
+/// The set's free-space costs, built once for all the planners of a test program.
+inline const std::shared_ptr<const FreeSpaceCosts>& costs() {
+  static const auto shared = std::make_shared<const FreeSpaceCosts>(primitive_set());
+  return shared;
+}
 
 /// A hall of 30 x 20 m at 0.1 m, its border blocked, with `racks` random axis-aligned blocks
 /// (1 x 2..8 m, either way round) drawn by `rng`.
