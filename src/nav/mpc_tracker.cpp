@@ -208,20 +208,17 @@ TrackCommand MpcTracker::command(const Pose2& pose, const interfaces::DriveComma
   out.along_error_m = direction * (cr * dx + sr * dy);
   out.lateral_error_m = -sr * dx + cr * dy;
   out.heading_error_rad = wrap_angle(pose.theta_rad - r0.pose.theta_rad);
-  if (std::abs(out.lateral_error_m) > c.off_path_m) {
-    TrackCommand stopped = m.stop(TrackStatus::kOffPath, measured);
-    stopped.lateral_error_m = out.lateral_error_m;
-    stopped.heading_error_rad = out.heading_error_rad;
-    return stopped;
-  }
+  // A stop that still reports where the truck is.
+  auto stop_here = [&](TrackStatus status) {
+    out.status = status;
+    out.drive = m.stop(status, measured).drive;
+    return out;
+  };
+  if (std::abs(out.lateral_error_m) > c.off_path_m) return stop_here(TrackStatus::kOffPath);
   const double to_goal = std::hypot(pose.x_m - pts.back().point.pose.x_m, pose.y_m - pts.back().point.pose.y_m);
   if (m.segment == last_segment && path.length_m() - m.progress_m <= c.goal_tolerance_m && to_goal <= c.goal_tolerance_m &&
       std::abs(measured.speed_m_s) <= c.stopped_m_s) {
-    TrackCommand arrived = m.stop(TrackStatus::kArrived, measured);
-    arrived.lateral_error_m = out.lateral_error_m;
-    arrived.heading_error_rad = out.heading_error_rad;
-    arrived.along_error_m = out.along_error_m;
-    return arrived;
+    return stop_here(TrackStatus::kArrived);
   }
 
   // The condensed prediction z_k = gamma_k u + free_k. The motion is linearised about a nominal
@@ -301,11 +298,7 @@ TrackCommand MpcTracker::command(const Pose2& pose, const interfaces::DriveComma
   const hqp::HqpResult& result = hqp::solve(m.stack, m.workspace, {.warm_start = c.warm_start});
   out.solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
   out.solver_iterations = result.iterations;
-  if (result.status != hqp::HqpStatus::kSolved) {
-    TrackCommand failed = m.stop(TrackStatus::kSolverFailed, measured);
-    failed.solve_seconds = out.solve_seconds;
-    return failed;
-  }
+  if (result.status != hqp::HqpStatus::kSolved) return stop_here(TrackStatus::kSolverFailed);
   const double a0 = result.x[0];
   const double omega0 = result.x[1];
   out.status = TrackStatus::kTracking;

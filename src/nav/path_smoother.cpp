@@ -180,8 +180,6 @@ SmoothedPath PathSmoother::smooth(std::span<const PathPoint> path, const Pose2& 
   SmoothedPath result;
   auto finish = [&](SmoothStatus status) {
     result.status = status;
-    result.length_m = 0.0;
-    result.max_abs_steering_rad = 0.0;
     for (std::size_t k = 0; k < result.points.size(); ++k) {
       if (k > 0) result.length_m += std::hypot(result.points[k].pose.x_m - result.points[k - 1].pose.x_m, result.points[k].pose.y_m - result.points[k - 1].pose.y_m);
       result.max_abs_steering_rad = std::max(result.max_abs_steering_rad, std::abs(result.points[k].steering_rad));

@@ -103,13 +103,22 @@ TimedPath::TimedPath(std::span<const PathPoint> path, const interfaces::Tricycle
   }
 }
 
+namespace {
+
+// The first of the two neighbouring points whose `member` (arc length or time, both growing
+// along the path) brackets `value`, which lies within the path's range.
+std::size_t interval_at(const std::vector<TimedPoint>& points, double value, double TimedPoint::*member) {
+  const auto after = std::upper_bound(points.begin() + 1, points.end() - 1, value, [&](double v, const TimedPoint& p) { return v < p.*member; });
+  return static_cast<std::size_t>(after - points.begin()) - 1;
+}
+
+}  // namespace
+
 ReferenceState TimedPath::at_time(double t_s) const {
   const double t = std::clamp(t_s, 0.0, duration_s());
-  auto after = std::upper_bound(points_.begin(), points_.end(), t, [](double value, const TimedPoint& p) { return value < p.t_s; });
-  if (after == points_.end()) after = points_.end() - 1;
-  if (after == points_.begin()) after = points_.begin() + 1;
-  const TimedPoint& a = *(after - 1);
-  const TimedPoint& b = *after;
+  const std::size_t i = interval_at(points_, t, &TimedPoint::t_s);
+  const TimedPoint& a = points_[i];
+  const TimedPoint& b = points_[i + 1];
   const double dt = b.t_s - a.t_s;
   const double u = dt > 0.0 ? std::clamp((t - a.t_s) / dt, 0.0, 1.0) : 1.0;
   ReferenceState r;
@@ -169,11 +178,9 @@ double distance_to_blocked(const TimedPath& path, double from_m, double lookahea
 
 double TimedPath::time_at(double s_m) const {
   const double s = std::clamp(s_m, 0.0, length_m());
-  auto after = std::upper_bound(points_.begin(), points_.end(), s, [](double value, const TimedPoint& p) { return value < p.s_m; });
-  if (after == points_.end()) after = points_.end() - 1;
-  if (after == points_.begin()) after = points_.begin() + 1;
-  const TimedPoint& a = *(after - 1);
-  const TimedPoint& b = *after;
+  const std::size_t i = interval_at(points_, s, &TimedPoint::s_m);
+  const TimedPoint& a = points_[i];
+  const TimedPoint& b = points_[i + 1];
   const double ds = b.s_m - a.s_m;
   return ds > 0.0 ? a.t_s + (s - a.s_m) / ds * (b.t_s - a.t_s) : b.t_s;
 }
