@@ -41,6 +41,8 @@ truck:  # Linde CitiTruck; base frame at the fixed (fork-wheel) axle, x towards 
   fork_thickness: 0.025    # ASSUMED
   fork_length: 1.34        # ASSUMED
   load_center_x: 0.75      # ASSUMED: centre of a pallet on the forks
+  fork_camera: {x: 1.12, y: 0.0, z: 0.32, pitch_down: 0.3}  # ASSUMED: a depth camera (palm camera class) at the
+                           # backrest between the forks, looking backwards: it sees a pallet front from 4 m to 0.5 m
 
 gripper:  # Velvet Fingers 2 (models/apple/apple_iiwa14_vf2.xml has the same geometry)
   palm_link: palm

@@ -9,6 +9,7 @@ apple_add_library(nav
           occupancy_grid.cpp ndt_map_io.cpp ndt_registration.cpp ndt_mapper.cpp ndt_mcl.cpp distance_transform.cpp
           likelihood_field.cpp likelihood_field_mcl.cpp footprint.cpp curvature_spiral.cpp lattice.cpp lattice_io.cpp collision_grid.cpp free_space_costs.cpp lattice_planner.cpp
           clearance_field.cpp smoothing_problem.cpp smoothing_ipopt.cpp path_smoother.cpp timed_path.cpp mpc_tracker.cpp
+          pallet_docking.cpp
   DEPS apple::core apple::interfaces apple::hqp
   PRIVATE_DEPS apple::perception fmt::fmt nlohmann_json::nlohmann_json PkgConfig::IPOPT)
 
@@ -34,3 +35,4 @@ apple_add_test(nav_path_smoother_test SOURCES test/path_smoother_test.cpp DEPS a
 apple_add_test(nav_clearance_field_test SOURCES test/clearance_field_test.cpp DEPS apple::nav)
 apple_add_test(nav_mpc_tracker_test SOURCES test/mpc_tracker_test.cpp DEPS apple::nav)
 apple_add_test(nav_timed_path_test SOURCES test/timed_path_test.cpp DEPS apple::nav)
+apple_add_test(nav_pallet_docking_test SOURCES test/pallet_docking_test.cpp DEPS apple::nav)

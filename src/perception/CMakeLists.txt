@@ -1,7 +1,7 @@
 # perception: PCD I/O, plane search, clustering, object (Algorithm 1) and pallet detection.
 apple_add_library(perception
   SOURCES lzf.cpp pcd_io.cpp geometry2d.cpp clustering.cpp detector.cpp synthetic.cpp
-          evaluation.cpp pallet_detector.cpp pallet_scene.cpp
+          evaluation.cpp pallet_detector.cpp pallet_scene.cpp fork_mask.cpp
   DEPS apple::core apple::catalog)
 
 apple_add_test(perception_pcd_io_test SOURCES test/pcd_io_test.cpp DEPS apple::perception)

@@ -170,15 +170,34 @@ std::string scene_mjcf(const Scenario& s) {
   out += "      </body>\n";
   out += "      <include file=\"apple_iiwa14_vf2.xml\"/>\n";
   out += "      <site name=\"lidar\" pos=\"1.7 0 1.9\"/>\n";
+  // The fork camera looks along -x pitched down: its optical frame (z forward, x right, y down) is
+  // the site; the MuJoCo camera (looking along its -z, y up) is the site turned by pi about x.
+  const catalog::ForkCameraMount& fork_camera = truck_geometry.fork_camera;
+  const Eigen::Matrix3d R_base_optical =
+      (Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(fork_camera.pitch_down_rad, Eigen::Vector3d::UnitY()))
+          .toRotationMatrix() *
+      (Eigen::Matrix3d() << 0, 0, 1, -1, 0, 0, 0, -1, 0).finished();
+  const auto xyaxes = [](const Eigen::Matrix3d& R) {
+    return fmt::format("{:.9f} {:.9f} {:.9f} {:.9f} {:.9f} {:.9f}", R(0, 0), R(1, 0), R(2, 0), R(0, 1), R(1, 1), R(2, 1));
+  };
+  const Eigen::Matrix3d R_base_mujoco = R_base_optical * Eigen::Vector3d(1, -1, -1).asDiagonal();
+  out += fmt::format("      <site name=\"fork_camera\" pos=\"{:.6f} {:.6f} {:.6f}\" xyaxes=\"{}\"/>\n", fork_camera.x_m, fork_camera.y_m,
+                     fork_camera.z_m, xyaxes(R_base_optical));
+  out += fmt::format("      <camera name=\"fork_camera\" pos=\"{:.6f} {:.6f} {:.6f}\" xyaxes=\"{}\" fovy=\"45\"/>\n", fork_camera.x_m,
+                     fork_camera.y_m, fork_camera.z_m, xyaxes(R_base_mujoco));
   out += "    </body>\n";
 
-  if (s.half_pallet_on_forks) {
+  if (s.half_pallet_on_forks || s.half_pallet_on_floor) {
     const catalog::PalletGeometry& half = s.catalog.pallet("eur_half");
-    const double c = std::cos(s.truck.theta_rad), sn = std::sin(s.truck.theta_rad);
-    const double px = s.catalog.truck.load_center_x_m;
-    const double z = s.catalog.deck_top_on_forks(half) - half.height_m;  // the deck's underside on the forks
+    Pose2 pose = s.half_pallet_on_floor.value_or(Pose2{});
+    double z = 0.0;
+    if (s.half_pallet_on_forks) {
+      const double px = s.catalog.truck.load_center_x_m;
+      pose = {s.truck.x_m + std::cos(s.truck.theta_rad) * px, s.truck.y_m + std::sin(s.truck.theta_rad) * px, s.truck.theta_rad};
+      z = s.catalog.deck_top_on_forks(half) - half.height_m;  // the deck's underside on the forks
+    }
     out += fmt::format("    <body name=\"half_pallet\" pos=\"{:.6f} {:.6f} {:.6f}\" euler=\"0 0 {:.9f}\">\n      <freejoint/>\n",
-                       s.truck.x_m + c * px, s.truck.y_m + sn * px, z, s.truck.theta_rad);
+                       pose.x_m, pose.y_m, z, pose.theta_rad);
     out += fmt::format("      <inertial pos=\"0 0 0.08\" mass=\"{}\" diaginertia=\"0.3 0.5 0.75\"/>\n", half.mass_kg);
     pallet_geoms(out, half);
     out += "    </body>\n";

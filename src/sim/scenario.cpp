@@ -90,7 +90,8 @@ void check_no_overlap(const Scenario& scenario) {
 }  // namespace
 
 Scenario load_scenario(const ConfigNode& node, const std::filesystem::path& root) {
-  node.expect_only({"name", "seed", "physics", "robot", "truck", "hall", "warehouse", "pallets", "objects", "people", "palm_camera"});
+  node.expect_only({"name", "seed", "physics", "robot", "truck", "hall", "warehouse", "pallets", "objects", "people", "palm_camera",
+                    "half_pallet"});
   Scenario scenario;
   scenario.name = node.get<std::string>("name");
   scenario.seed = node.get<std::uint64_t>("seed");
@@ -270,6 +271,19 @@ Scenario load_scenario(const ConfigNode& node, const std::filesystem::path& root
     noise.quantization_at_1m_m = camera->get_or<double>("quantization_at_1m", noise.quantization_at_1m_m);
     noise.edge_dropout = camera->get_or<double>("edge_dropout", noise.edge_dropout);
     noise.random_dropout = camera->get_or<double>("random_dropout", noise.random_dropout);
+  }
+
+  if (auto half = node.find("half_pallet")) {
+    half->expect_only({"pose"});
+    if (scenario.half_pallet_on_forks) half->fail("the half pallet is on the forks (truck.half_pallet): set that false to stand it on the floor");
+    scenario.half_pallet_on_floor = read_pose2((*half)["pose"]);
+    const PalletSpec standing{.name = "half_pallet", .geometry = scenario.catalog.pallet("eur_half"), .pose = *scenario.half_pallet_on_floor,
+                              .where = half->where()};
+    for (const PalletSpec& pallet : scenario.pallets) {
+      if (overlap(footprint_of(standing), footprint_of(pallet), 0.0)) {
+        half->fail(fmt::format("the half pallet overlaps pallet '{}' ({})", pallet.name, pallet.where));
+      }
+    }
   }
 
   check_no_overlap(scenario);

@@ -1,4 +1,5 @@
-// The palm depth camera (rendered, with structured-light noise) and the lidar (ray cast).
+// The depth cameras (the palm's and the fork camera: rendered, with structured-light noise) and the
+// lidar (ray cast).
 
 #include <algorithm>
 #include <cmath>
@@ -9,8 +10,8 @@
 
 namespace apple::sim {
 
-SimPalmCamera::SimPalmCamera(World::Impl& world) : world_(world) {
-  const double fovy = world.m->cam_fovy[world.palm_camera_cam] * std::numbers::pi / 180.0;
+SimDepthCamera::SimDepthCamera(World::Impl& world, int camera, int site) : world_(world), camera_(camera), site_(site) {
+  const double fovy = world.m->cam_fovy[camera] * std::numbers::pi / 180.0;
   info_.width = 640;
   info_.height = 480;
   info_.fy = 0.5 * info_.height / std::tan(0.5 * fovy);
@@ -33,10 +34,10 @@ SimPalmCamera::SimPalmCamera(World::Impl& world) : world_(world) {
 // pixels on depth discontinuities (the projector's shadow) and at random; nothing beyond the range.
 // Allocation-free after the first frame: the depth buffer and the per-pixel ray factors are
 // members, the cloud is reused when it has the right shape.
-interfaces::DepthCameraStatus SimPalmCamera::capture(interfaces::DepthFrame& frame) {
+interfaces::DepthCameraStatus SimDepthCamera::capture(interfaces::DepthFrame& frame) {
   const std::size_t w = info_.width, h = info_.height;
   try {
-    world_.renderer->render(world_.m, world_.d, world_.palm_camera_cam, static_cast<int>(w), static_cast<int>(h),
+    world_.renderer->render(world_.m, world_.d, camera_, static_cast<int>(w), static_cast<int>(h),
                             depth_m_, {});
   } catch (const std::runtime_error&) {
     return interfaces::DepthCameraStatus::kFailed;
@@ -85,7 +86,7 @@ interfaces::DepthCameraStatus SimPalmCamera::capture(interfaces::DepthFrame& fra
     }
   }
   frame.stamp_s = world_.d->time;
-  frame.T_base_camera = world_.T_world_base().inverse() * world_.T_world_site(world_.palm_camera_site);
+  frame.T_base_camera = world_.T_world_base().inverse() * world_.T_world_site(site_);
   return interfaces::DepthCameraStatus::kOk;
 }
 

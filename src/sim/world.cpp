@@ -157,6 +157,8 @@ World::World(const Scenario& scenario, const WorldConfig& config) : impl_(std::m
   w.truck_body = require_id(w.m, mjOBJ_BODY, "truck_base");
   w.palm_camera_site = require_id(w.m, mjOBJ_SITE, "palm_camera");
   w.palm_camera_cam = require_id(w.m, mjOBJ_CAMERA, "palm_camera");
+  w.fork_camera_site = require_id(w.m, mjOBJ_SITE, "fork_camera");
+  w.fork_camera_cam = require_id(w.m, mjOBJ_CAMERA, "fork_camera");
   w.scene_cam = require_id(w.m, mjOBJ_CAMERA, "scene");
   w.overview_cam = require_id(w.m, mjOBJ_CAMERA, "overview");
   w.lidar_site = require_id(w.m, mjOBJ_SITE, "lidar");
@@ -187,6 +189,7 @@ World::World(const Scenario& scenario, const WorldConfig& config) : impl_(std::m
 World::~World() {
   if (impl_) {
     impl_->palm_camera.reset();
+    impl_->fork_camera.reset();
     impl_->renderer.reset();
     mj_deleteData(impl_->d);
     mj_deleteModel(impl_->m);
@@ -217,8 +220,12 @@ interfaces::ArmDriver& World::arm() { return impl_->arm_driver; }
 interfaces::GripperDriver& World::gripper() { return impl_->gripper_driver; }
 interfaces::TruckDriver& World::truck() { return impl_->truck_driver; }
 interfaces::DepthCamera& World::palm_camera() {
-  if (!impl_->palm_camera) impl_->palm_camera = std::make_unique<SimPalmCamera>(*impl_);
+  if (!impl_->palm_camera) impl_->palm_camera = std::make_unique<SimDepthCamera>(*impl_, impl_->palm_camera_cam, impl_->palm_camera_site);
   return *impl_->palm_camera;
+}
+interfaces::DepthCamera& World::fork_camera() {
+  if (!impl_->fork_camera) impl_->fork_camera = std::make_unique<SimDepthCamera>(*impl_, impl_->fork_camera_cam, impl_->fork_camera_site);
+  return *impl_->fork_camera;
 }
 interfaces::Lidar& World::lidar() {
   if (!impl_->lidar) impl_->lidar = std::make_unique<SimLidar>(*impl_);

@@ -112,14 +112,17 @@ class SimGripperDriver final : public interfaces::GripperDriver {
   World::Impl& world_;
 };
 
-class SimPalmCamera final : public interfaces::DepthCamera {
+/// A rendered depth camera: the MuJoCo camera `camera` for the image, the site `site` (its optical
+/// frame) for the pose; the palm camera and the fork camera share the structured-light model.
+class SimDepthCamera final : public interfaces::DepthCamera {
  public:
-  explicit SimPalmCamera(World::Impl& world);
+  SimDepthCamera(World::Impl& world, int camera, int site);
   [[nodiscard]] interfaces::DepthCameraInfo info() const override { return info_; }
   interfaces::DepthCameraStatus capture(interfaces::DepthFrame& frame) override;
 
  private:
   World::Impl& world_;
+  int camera_ = -1, site_ = -1;
   interfaces::DepthCameraInfo info_;
   std::vector<float> depth_m_;       // (height x width) rendered depth, m
   std::vector<float> x_per_z_, y_per_z_;  // (width), (height): pixel centre ray x/z and y/z
@@ -219,7 +222,7 @@ struct World::Impl {
   std::vector<int> mover_geoms;      // scratch: the robot's and the moving free bodies' geoms
   std::vector<char> candidate;       // scratch (sleepers): may fall asleep this step
 
-  int truck_body = -1, palm_camera_site = -1, palm_camera_cam = -1, scene_cam = -1, overview_cam = -1, lidar_site = -1;
+  int truck_body = -1, palm_camera_site = -1, palm_camera_cam = -1, fork_camera_site = -1, fork_camera_cam = -1, scene_cam = -1, overview_cam = -1, lidar_site = -1;
 
   SimArmDriver arm_driver{*this};
   SimGripperDriver gripper_driver{*this};
@@ -227,7 +230,7 @@ struct World::Impl {
   SimTruckDriver truck_driver{*this};
   std::vector<int> person_mocap;  // (people) mocap index of each scenario person
   std::unique_ptr<OffscreenRenderer> renderer;
-  std::unique_ptr<SimPalmCamera> palm_camera;
+  std::unique_ptr<SimDepthCamera> palm_camera, fork_camera;
   std::unique_ptr<SimLidar> lidar;
   PoseHistory base_history;  // of the last ~0.13 s (64 steps of 2 ms)
 

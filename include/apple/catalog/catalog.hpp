@@ -50,6 +50,14 @@ struct Footprint {
   double half_width_m = 0.0;
 };
 
+/// Where the fork camera sits (truck base frame): it looks backwards along the forks (-x), pitched
+/// down by pitch_down_rad, so that it sees a pallet's front from the approach to the last
+/// decimetres of the insertion.
+struct ForkCameraMount {
+  double x_m = 0.0, y_m = 0.0, z_m = 0.0;
+  double pitch_down_rad = 0.0;
+};
+
 struct TruckGeometry {
   double wheelbase_m = 0.0;             // steer wheel to the fixed axle
   double drive_wheel_diameter_m = 0.0;
@@ -65,6 +73,7 @@ struct TruckGeometry {
   double fork_thickness_m = 0.0;
   double fork_length_m = 0.0;           // from the load backrest backwards
   double load_center_x_m = 0.0;         // where the centre of a pallet on the forks sits
+  ForkCameraMount fork_camera;          // the depth camera between the forks, at the backrest
 };
 
 /// The Velvet Fingers 2 in the palm frame (x forward, y across the fingers, z along the finger
@@ -163,6 +172,14 @@ void visit_fields(V& v, Footprint& f) {
 }
 
 template <typename V>
+void visit_fields(V& v, ForkCameraMount& c) {
+  v.field("x", c.x_m, "m, base frame");
+  v.field("y", c.y_m, "m");
+  v.field("z", c.z_m, "m above the floor", Positive{});
+  v.field("pitch_down", c.pitch_down_rad, "rad, below the horizontal, looking along -x", Range{-1.0, 1.5});
+}
+
+template <typename V>
 void visit_fields(V& v, TruckGeometry& t) {
   v.field("wheelbase", t.wheelbase_m, "m, steer wheel to the fixed axle", Positive{});
   v.field("drive_wheel_diameter", t.drive_wheel_diameter_m, "m", Positive{});
@@ -178,6 +195,7 @@ void visit_fields(V& v, TruckGeometry& t) {
   v.field("fork_thickness", t.fork_thickness_m, "m", Positive{});
   v.field("fork_length", t.fork_length_m, "m, from the load backrest backwards", Positive{});
   v.field("load_center_x", t.load_center_x_m, "m, centre of a pallet on the forks");
+  v.field("fork_camera", t.fork_camera, "the depth camera between the forks, looking backwards");
   v.check(t.fork_lowest_z_m <= t.fork_top_z_m && t.fork_top_z_m <= t.fork_highest_z_m,
           "fork_lowest_z <= fork_top_z <= fork_highest_z");
 }

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -93,6 +94,9 @@ struct Scenario {
 
   Pose2 truck;
   bool half_pallet_on_forks = true;
+  // Or the EUR half pallet stands on the floor here (its x the 0.8 m side, along its stringers:
+  // the direction the forks enter), for the truck to pick it up.
+  std::optional<Pose2> half_pallet_on_floor;
 
   Eigen::Vector2d hall_size_m{24.0, 16.0};
   double wall_height_m = 4.0;

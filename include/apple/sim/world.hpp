@@ -128,6 +128,10 @@ class World {
   /// The palm depth camera, created on first use (opens the EGL context; throws std::runtime_error
   /// when no offscreen OpenGL is available).
   [[nodiscard]] interfaces::DepthCamera& palm_camera();
+  /// The fork camera (catalog::ForkCameraMount: at the backrest between the forks, looking
+  /// backwards), the palm camera's model and noise (Scenario::palm_camera_noise); created on first
+  /// use, like the palm camera. Its frames' T_base_camera is fixed.
+  [[nodiscard]] interfaces::DepthCamera& fork_camera();
   [[nodiscard]] interfaces::Lidar& lidar();
   [[nodiscard]] interfaces::TruckDriver& truck();
 

@@ -85,6 +85,20 @@ TEST(Scenario, ObjectInsideAPalletIsRejected) {
   EXPECT_NE(e.find("inside pallet 'p'"), std::string::npos) << e;
 }
 
+TEST(Scenario, HalfPalletStandsOnTheFloorOnlyWhenNotOnTheForks) {
+  const std::string on_floor = "half_pallet: {pose: [-2, 0.5, 0.1]}\n";
+  const std::string on_forks = error_of(kHead + testing::robot_block() + "truck: {pose: [0, 0, 0], half_pallet: true}\n" + on_floor);
+  EXPECT_NE(on_forks.find("half_pallet"), std::string::npos) << on_forks;
+  EXPECT_NE(on_forks.find("on the forks"), std::string::npos) << on_forks;
+  const std::string overlapping = error_of(kHead + testing::robot_block() + "truck: {pose: [0, 0, 0], half_pallet: false}\n" + on_floor +
+                                           "pallets:\n  - {name: p, type: eur, pose: [-2.5, 0.5, 0]}\n");
+  EXPECT_NE(overlapping.find("overlaps pallet 'p'"), std::string::npos) << overlapping;
+  const Scenario scenario = testing::small_scenario(on_floor);
+  ASSERT_TRUE(scenario.half_pallet_on_floor.has_value());
+  EXPECT_DOUBLE_EQ(scenario.half_pallet_on_floor->x_m, -2.0);
+  EXPECT_DOUBLE_EQ(scenario.half_pallet_on_floor->theta_rad, 0.1);
+}
+
 TEST(Scenario, GoodsPitchBelowTheDiameterIsRejected) {
   const std::string e = error_of(kHead + testing::robot_block() +
                                  "pallets:\n  - name: p\n    type: eur\n    pose: [2, 2, 0]\n    goods: {type: bottle, rows: 2, columns: 2, pitch: 0.05}\n");
