@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "apple/core/se3.hpp"
+#include "apple/eval/localized_truck.hpp"
 #include "apple/eval/plan_queries.hpp"
 #include "apple/hqp/solver.hpp"
 #include "apple/nav/lattice.hpp"
@@ -17,76 +18,14 @@ namespace {
 
 double milliseconds(std::chrono::steady_clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
 
-// The truck in the world with its localization: wheel odometry every physics step, NDT-MCL at
-// every lidar scan, and the estimate between scans carried forward by the odometry.
-class LocalizedTruck {
- public:
-  LocalizedTruck(sim::World& world, const nav::NdtMap& map, const TrackingDriveConfig& config, std::uint64_t seed)
-      : world_(world), truck_(world.truck()), lidar_(world.lidar()), config_(config), mcl_(map, config.mcl, seed) {
-    (void)truck_.read(state_);
-    odometry_.emplace(truck_.info().geometry, Pose2{}, state_.drive_wheel_angle_rad, state_.steering_rad);
-    const Pose2 truth = planar_pose(world_.T_world_base());
-    mcl_.initialize(truth, config.initial_sigma_m, config.initial_sigma_rad);
-    estimate_at_scan_ = truth;
-    scan_period_s_ = 1.0 / lidar_.info().rate_hz;
-    next_scan_s_ = world_.time_s() + scan_period_s_;
-  }
-
-  void step() {
-    world_.step();
-    if (truck_.read(state_) == interfaces::TruckStatus::kOk) (void)odometry_->update(state_.drive_wheel_angle_rad, state_.steering_rad);
-    if (world_.time_s() + 1e-9 < next_scan_s_) return;
-    next_scan_s_ += scan_period_s_;
-    if (lidar_.capture(scan_) == interfaces::LidarStatus::kOk) {
-      const Pose2 odometry = odometry_->pose();
-      (void)nav::scan_points(scan_, lidar_.info(), relative_pose(odometry, odometry_at_scan_), config_.points, points_);
-      const nav::MclUpdate update = mcl_.update(points_, scan_.T_base_lidar.translation(), odometry);
-      estimate_at_scan_ = update.estimate.mean;
-      odometry_at_scan_ = odometry;
-    }
-  }
-  void step_for(double seconds) {
-    const double until = world_.time_s() + seconds;
-    while (world_.time_s() < until) step();
-  }
-
-  /// The last scan's estimate moved on by the odometry since.
-  [[nodiscard]] Pose2 estimate() const { return compose(estimate_at_scan_, relative_pose(odometry_at_scan_, odometry_->pose())); }
-  [[nodiscard]] Pose2 truth() const { return planar_pose(world_.T_world_base()); }
-  [[nodiscard]] const interfaces::TruckState& state() const { return state_; }
-  [[nodiscard]] double time_s() const { return world_.time_s(); }
-
- private:
-  sim::World& world_;
-  interfaces::TruckDriver& truck_;
-  interfaces::Lidar& lidar_;
-  const TrackingDriveConfig& config_;
-  nav::NdtMcl mcl_;
-  interfaces::TruckState state_;
-  std::optional<nav::WheelOdometry> odometry_;
-  Pose2 estimate_at_scan_;
-  Pose2 odometry_at_scan_;
-  interfaces::LidarScan scan_;
-  std::vector<Eigen::Vector3d> points_;
-  double scan_period_s_ = 0.1;
-  double next_scan_s_ = 0.0;
-};
-
 // A pallet (1.2 x 0.8 m) put down across the path at arc length `at_s_m` (its pose returned): its cells, grown by
 // `margin_m`, blocked in `grid`, and as they are in `contact` (for the check that nothing touched
 // it). Only the planner's grid holds it, as if perception had reported it: the physics does not.
 Pose2 put_down_pallet(const nav::TimedPath& path, double at_s_m, double margin_m, nav::CollisionGrid& grid, nav::CollisionGrid& contact) {
-  const nav::ReferenceState at = path.at_time(path.time_at(at_s_m));
-  const Eigen::Vector2d centre(at.pose.x_m, at.pose.y_m);
-  auto stamp = [&](nav::CollisionGrid& g, double grow) {
-    (void)nav::for_each_covered_cell(g.cell_m, centre - g.origin_m, Eigen::Vector2d(0.4 + grow, 0.6 + grow), at.pose.theta_rad, [&](int x, int y) {
-      if (x >= 0 && y >= 0 && x < g.width && y < g.height) g.blocked[static_cast<std::size_t>(x) + static_cast<std::size_t>(g.width) * static_cast<std::size_t>(y)] = 1;
-      return true;
-    });
-  };
-  stamp(grid, margin_m);
-  stamp(contact, 0.0);
-  return at.pose;
+  const Pose2 at = path.at_time(path.time_at(at_s_m)).pose;
+  nav::block_rectangle(grid, at, Eigen::Vector2d(0.4 + margin_m, 0.6 + margin_m));
+  nav::block_rectangle(contact, at, Eigen::Vector2d(0.4, 0.6));
+  return at;
 }
 
 }  // namespace
@@ -111,7 +50,7 @@ TrackingDriveResult run_tracking_drive(const sim::Scenario& hall, const nav::Ndt
   hqp::HqpWorkspace cold(tracker.stack().n, 6 * config.mpc.steps, 2);
   const std::vector<PlanQuery> goals = random_plan_queries(planner, grid, 50 * config.routes, 5.0, seed);
 
-  LocalizedTruck localized(world, map, config, seed);
+  LocalizedTruck localized(world, map, config.localization, seed);
   localized.step_for(config.settle_s);
   TrackingDriveResult result;
   double squared_error_sum = 0.0;

@@ -47,6 +47,7 @@ const char* to_string(TrackStatus status) {
   switch (status) {
     case TrackStatus::kTracking: return "tracking";
     case TrackStatus::kArrived: return "arrived";
+    case TrackStatus::kEndMissed: return "end missed";
     case TrackStatus::kOffPath: return "off path";
     case TrackStatus::kNoPath: return "no path";
     case TrackStatus::kNotFinite: return "not finite";
@@ -216,9 +217,10 @@ TrackCommand MpcTracker::command(const Pose2& pose, const interfaces::DriveComma
   };
   if (std::abs(out.lateral_error_m) > c.off_path_m) return stop_here(TrackStatus::kOffPath);
   const double to_goal = std::hypot(pose.x_m - pts.back().point.pose.x_m, pose.y_m - pts.back().point.pose.y_m);
-  if (m.segment == last_segment && path.length_m() - m.progress_m <= c.goal_tolerance_m && to_goal <= c.goal_tolerance_m &&
-      std::abs(measured.speed_m_s) <= c.stopped_m_s) {
-    return stop_here(TrackStatus::kArrived);
+  if (m.segment == last_segment && path.length_m() - m.progress_m <= c.goal_tolerance_m && std::abs(measured.speed_m_s) <= c.stopped_m_s) {
+    // At the end and standing: there, or beside it (the reference is held at the end, so the
+    // truck would wait for ever).
+    return stop_here(to_goal <= c.goal_tolerance_m ? TrackStatus::kArrived : TrackStatus::kEndMissed);
   }
 
   // The condensed prediction z_k = gamma_k u + free_k. The motion is linearised about a nominal

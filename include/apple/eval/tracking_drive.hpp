@@ -15,20 +15,18 @@
 #include <vector>
 
 #include "apple/core/pose2.hpp"
+#include "apple/eval/localized_truck.hpp"
 #include "apple/nav/lattice_planner.hpp"
 #include "apple/nav/mpc_tracker.hpp"
 #include "apple/nav/ndt_map.hpp"
-#include "apple/nav/ndt_mcl.hpp"
 #include "apple/nav/path_smoother.hpp"
-#include "apple/nav/scan_points.hpp"
 #include "apple/sim/scenario.hpp"
 
 namespace apple::eval {
 
 struct TrackingDriveConfig {
   nav::MpcConfig mpc;
-  nav::NdtMclConfig mcl;
-  nav::ScanPointsConfig points;
+  LocalizationConfig localization;
   double control_period_s = 0.02;      // 50 Hz
   int routes = 5;
   double min_route_m = 8.0;            // straight distance from the truck to a route's goal
@@ -36,8 +34,6 @@ struct TrackingDriveConfig {
   double plan_budget_s = 0.2;
   double settle_s = 1.5;               // standing at the start while the localization settles
   double route_margin_s = 30.0;        // a route is given up this long after its profile's duration
-  double initial_sigma_m = 0.05;       // the particles start around the truth with this spread
-  double initial_sigma_rad = 0.01;
   bool time_cold_solves = true;        // also solve every tick's QP cold and rebuilt, for the comparison
   // The blocked path: on route `obstacle_route` (-1: none), once the truck is obstacle_after_m
   // along, a pallet is put down across its path obstacle_ahead_m ahead (in the planner's grid, as

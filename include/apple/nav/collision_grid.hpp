@@ -71,6 +71,18 @@ bool for_each_covered_cell(double cell_m, const Eigen::Vector2d& centre_m, const
   return true;
 }
 
+/// Blocks every cell of `grid` that the rectangle of half extents `half_m` at `pose` (its centre and
+/// heading, map frame) covers in part: what perception reports, a pallet or a person, put into the
+/// planner's view. Cells outside the grid are skipped.
+inline void block_rectangle(CollisionGrid& grid, const Pose2& pose, const Eigen::Vector2d& half_m) {
+  (void)for_each_covered_cell(grid.cell_m, Eigen::Vector2d(pose.x_m, pose.y_m) - grid.origin_m, half_m, pose.theta_rad, [&](int x, int y) {
+    if (x >= 0 && y >= 0 && x < grid.width && y < grid.height) {
+      grid.blocked[static_cast<std::size_t>(x) + static_cast<std::size_t>(grid.width) * static_cast<std::size_t>(y)] = 1;
+    }
+    return true;
+  });
+}
+
 /// The collision grid of `grid` at `cell_m` (which must divide the occupancy grid's resolution),
 /// with the same origin: a fine cell is blocked when its coarse cell is occupied, or unknown and
 /// `unknown_is_blocked`. Throws std::invalid_argument for a cell that does not divide it.

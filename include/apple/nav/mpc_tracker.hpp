@@ -46,6 +46,8 @@ enum class [[nodiscard]] TrackStatus : std::uint8_t {
   kTracking,
   kArrived,       ///< at the path's end and stopped: the command is a stop
   kOffPath,       ///< farther from the path than off_path_m: the command is a stop (replan)
+  kEndMissed,     ///< stopped at the path's end, but farther than goal_tolerance_m from it (a path
+                  ///< that did not start where the truck stood): the command is a stop (replan)
   kNoPath,        ///< no path set: the command is a stop
   kNotFinite,     ///< a NaN or infinite pose or measurement: the command is a stop
   kSolverFailed,  ///< the QP did not solve (iterations): the command is a stop

@@ -130,6 +130,33 @@ TEST(MpcTracker, FollowsSmoothedPathsInRandomHallsWithinThreeCentimetresAndOneDe
   EXPECT_LE(heading_max, std::numbers::pi / 180.0);
 }
 
+// A path that does not start where the truck stands (a lattice path from the snapped start): the
+// truck ends it beside its end, and the tracker says so instead of waiting there.
+TEST(MpcTracker, AnEndMissedBesideThePathIsReportedNotWaitedFor) {
+  const TricycleGeometry geometry;
+  const TricycleLimits limits;
+  std::vector<PathPoint> line;
+  for (int i = 0; i <= 24; ++i) line.push_back({.pose = {-0.05 * i, 0.0, 0.0}, .steering_rad = 0.0, .reverse = true});
+  for (const double offset_m : {0.0, 0.08}) {
+    MpcTracker tracker(geometry, limits);
+    tracker.set_path(line);
+    Plant plant{.pose = {0.0, offset_m, 0.0}, .state = {}};
+    TrackCommand c;
+    for (double t = 0.0; t < 30.0; t += 0.02) {
+      c = tracker.command(plant.pose, plant.state, 0.02);
+      if (c.status != TrackStatus::kTracking) break;
+      plant.step(c.drive, 0.02, geometry, limits);
+    }
+    const double to_end = std::hypot(plant.pose.x_m - line.back().pose.x_m, plant.pose.y_m - line.back().pose.y_m);
+    if (to_end <= MpcConfig{}.goal_tolerance_m) {
+      EXPECT_EQ(c.status, TrackStatus::kArrived) << "offset " << offset_m;
+    } else {
+      EXPECT_EQ(c.status, TrackStatus::kEndMissed) << "offset " << offset_m << ", " << to_end << " m from the end";
+    }
+    EXPECT_EQ(c.drive.speed_m_s, 0.0);
+  }
+}
+
 TEST(MpcTracker, BadInputGetsItsStatusAndAStop) {
   MpcTracker tracker({}, {});
   const TrackCommand none = tracker.command({0.0, 0.0, 0.0}, {0.5, 0.0}, 0.02);

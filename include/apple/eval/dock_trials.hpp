@@ -1,0 +1,122 @@
+#pragma once
+// The docking evaluation of `apple eval dock` (docs/nav.md, "Docking"): in a mapped hall the EUR
+// half pallet stands at a nominal place of the loading zone moved by a seeded random offset; the
+// truck starts where it would look for the pallet at the nominal place (its approach pose, farther
+// on) with a drive's end errors, and then, on its own sensors:
+//   look    the fork camera's frame (the truck's own forks masked) -> detect_pallet -> the pallet in
+//           the map (the localization's estimate) and in the odometry frame;
+//   approach the pallet put into the planner's grid, the approach pose planned (lattice), smoothed
+//           and tracked (MPC) on NDT-MCL and the odometry;
+//   insert  nav::PalletDocking at 0.1 m/s backwards along the pallet's axis, re-measured by the fork
+//           camera every camera_period_s (jumps rejected), to the docked pose; a pocket it would
+//           miss stops it short, and it drives out to the approach pose and tries again;
+//   lift    the forks to the carrying height, the load felt by the lift;
+//   drop    lowered again, and driven forwards out of the pallet (the reverse, at a target).
+// Measured against the simulator's truth: where the pallet sits on the forks, whether anything
+// pushed it, and the times. Near the pallet's axis already, the truck skips the planned approach
+// and the insertion's line follower takes it from where it stands (the authors' straight docking
+// segment, longer).
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "apple/core/pose2.hpp"
+#include "apple/eval/localized_truck.hpp"
+#include "apple/nav/mpc_tracker.hpp"
+#include "apple/nav/ndt_map.hpp"
+#include "apple/nav/pallet_docking.hpp"
+#include "apple/perception/pallet_detector.hpp"
+#include "apple/sim/scenario.hpp"
+
+namespace apple::eval {
+
+struct DockTrialConfig {
+  nav::DockingConfig docking;
+  nav::MpcConfig mpc;
+  LocalizationConfig localization;
+  perception::PalletDetectorConfig detector;
+  double control_period_s = 0.02;    // 50 Hz
+  double camera_period_s = 0.2;      // fork camera frames while inserting
+  double clearance_m = 0.1;          // obstacles of the planner's grid grown by this
+  double plan_budget_s = 0.3;
+  double settle_s = 1.5;             // standing at the start: the localization settles, the forks go down
+  // The placement: the pallet's offset from its nominal place (uniform in the square and the yaw
+  // range), the truck's start look_back_m beyond the nominal pallet's approach pose, off its axis
+  // (uniform).
+  double max_pallet_offset_m = 0.2;
+  double max_pallet_yaw_rad = 0.2;
+  double look_back_m = 1.0;
+  double max_start_lateral_m = 0.4;  // uniform, across the nominal axis
+  double max_start_yaw_rad = 0.15;
+  // Within this of the docking line (and not past the approach pose) the insertion's line
+  // follower takes the truck from where it stands; farther off, the approach pose is planned for.
+  double capture_lateral_m = 0.25;
+  double capture_heading_rad = 0.25;
+  int look_frames = 5;               // frames tried before the pallet counts as not found
+  double drive_margin_s = 20.0;      // the approach drive is given up this long after its profile
+  double insert_timeout_s = 60.0;
+  int attempts = 2;                  // insertions, the retries after a pocket it would have missed
+  double drop_out_m = 1.6;           // driven forwards after lowering: the forks out of the pallet
+};
+
+enum class DockOutcome : std::uint8_t {
+  kDocked,          ///< inserted and lifted
+  kPalletNotFound,  ///< the fork camera did not find it (look_frames frames)
+  kNoPlan,          ///< no path to the approach pose
+  kDriveFailed,     ///< the approach drive did not arrive
+  kMisaligned,      ///< every attempt stopped short of a pocket it would have missed
+  kTimeout,         ///< the insertion did not end in insert_timeout_s
+  kNotLifted,       ///< the lift did not feel the pallet
+};
+[[nodiscard]] const char* to_string(DockOutcome outcome);
+
+/// One control tick of the insertion.
+struct DockSample {
+  int trial = 0;
+  double t_s = 0.0;                 // since the insertion began
+  double remaining_m = 0.0;         // the docking's view: to the docked pose
+  double lateral_m = 0.0;           // the docking's view: of the truck from its estimate of the axis
+  double true_lateral_m = 0.0;      // the truth: of the truck from the pallet's true axis
+  double true_heading_rad = 0.0;
+  double speed_m_s = 0.0;
+};
+
+struct DockTrial {
+  std::uint64_t seed = 0;
+  DockOutcome outcome = DockOutcome::kPalletNotFound;
+  std::string reason;                // a sentence for anything but kDocked
+  Pose2 pallet{};                    // the truth: centre, theta the direction the forks enter
+  Pose2 start{};
+  double first_detection_error_m = 0.0;   // at the look pose, of the centre
+  double first_detection_error_rad = 0.0;
+  bool planned = false;              // the approach was planned and driven (outside the capture region)
+  bool smoothed = false;             // and its path smoothed (else the lattice path)
+  double approach_error_m = 0.0;     // the truth where the insertion began: off the pallet's true axis
+  double approach_error_rad = 0.0;   // and turned from it
+  int attempts = 0;
+  int measurements = 0, rejected = 0;
+  // Docked and lifted (the truth: the pallet in the truck frame against the docked pose's):
+  double lateral_m = 0.0;
+  double yaw_rad = 0.0;
+  double along_m = 0.0;              // positive: short of fully in
+  double pushed_m = 0.0;             // how far the pallet moved before the lift
+  double load_kg = 0.0;              // the lift's reading
+  double drop_shift_m = 0.0;         // how far it moved when lowered and driven out of
+  double dock_s = 0.0;               // from the start to lifted
+  double insertion_s = 0.0;          // the last insertion alone
+};
+
+struct DockTrialsResult {
+  std::vector<DockTrial> trials;
+  std::vector<DockSample> samples;   // the insertions, every tick
+};
+
+/// `trials` seeded trials (seeds seed, seed + 1, ...) in a World of `hall` (a generated warehouse,
+/// its loading zone free) localized in `map` (the hall's frame). `progress` gets a line per trial.
+/// Throws std::invalid_argument for a hall without a loading zone or a catalogue without eur_half.
+[[nodiscard]] DockTrialsResult run_dock_trials(const sim::Scenario& hall, const nav::NdtMap& map, const DockTrialConfig& config, int trials,
+                                               std::uint64_t seed, const std::function<void(const std::string&)>& progress = {});
+
+}  // namespace apple::eval
