@@ -32,11 +32,13 @@ Pose2 pallet_truth(const sim::World& world) {
   return {body.x_m, body.y_m, body.theta_rad + std::numbers::pi};
 }
 
+}  // namespace
+
 // What one trial needs besides the world: the planning chain for the approach and the fork
 // camera's detector, built once for all trials.
-class DockRunner {
+class DockTrialRunner::Impl {
  public:
-  DockRunner(const sim::Scenario& hall, const nav::NdtMap& map, const DockTrialConfig& config)
+  Impl(const sim::Scenario& hall, const nav::NdtMap& map, const DockTrialConfig& config)
       : hall_(hall),
         map_(map),
         config_(config),
@@ -54,9 +56,15 @@ class DockRunner {
     const double pocket_width = 0.5 * (half.width_m - 3.0 * 0.1);
     geometry_ = {.backrest_x_m = truck.mast_front_x_m, .fork_length_m = truck.fork_length_m, .pallet_depth_m = half.length_m,
                  .pocket_clearance_m = 0.5 * (pocket_width - truck.fork_width_m)};
+    // The nominal place: near the loading zone's west end, the forks entering from the east.
+    const auto loading = std::find_if(hall.zones.begin(), hall.zones.end(), [](const sim::ZoneSpec& z) { return z.name == "loading"; });
+    if (loading == hall.zones.end()) throw std::invalid_argument(fmt::format("dock trials: scenario '{}' has no loading zone", hall.name));
+    nominal_ = {loading->min_m.x() + 0.5 * half.length_m + config.max_pallet_offset_m + 0.4, 0.5 * (loading->min_m.y() + loading->max_m.y()),
+                std::numbers::pi};
+    look_pose_ = compose(nav::approach_pose(nominal_, geometry_, config.docking), {config.look_back_m, 0.0, 0.0});
   }
 
-  [[nodiscard]] const nav::DockingGeometry& geometry() const { return geometry_; }
+  Pose2 nominal_, look_pose_;
 
   DockTrial run(const Pose2& pallet, const Pose2& start, int index, std::uint64_t seed, std::vector<DockSample>& samples);
 
@@ -91,7 +99,7 @@ class DockRunner {
   interfaces::DepthFrame frame_;
 };
 
-std::optional<Pose2> DockRunner::measure(sim::World& world, double fork_height_m) {
+std::optional<Pose2> DockTrialRunner::Impl::measure(sim::World& world, double fork_height_m) {
   if (world.fork_camera().capture(frame_) != interfaces::DepthCameraStatus::kOk) return std::nullopt;
   (void)perception::mask_forks(frame_.cloud, frame_.T_base_camera, hall_.catalog.truck, fork_height_m);
   // The base frame has its floor at z = 0, as the detector wants its world frame.
@@ -101,12 +109,12 @@ std::optional<Pose2> DockRunner::measure(sim::World& world, double fork_height_m
   return Pose2{d.center_xy.x(), d.center_xy.y(), d.pose.yaw};
 }
 
-void DockRunner::stop(LocalizedTruck& localized, double seconds) {
+void DockTrialRunner::Impl::stop(LocalizedTruck& localized, double seconds) {
   (void)localized.world().truck().command({0.0, localized.state().steering_rad});
   localized.step_for(seconds);
 }
 
-nav::TrackStatus DockRunner::drive(LocalizedTruck& localized, const std::vector<nav::PathPoint>& path) {
+nav::TrackStatus DockTrialRunner::Impl::drive(LocalizedTruck& localized, const std::vector<nav::PathPoint>& path) {
   nav::MpcTracker tracker(localized.world().truck().info().geometry, localized.world().truck().info().limits, config_.mpc);
   tracker.set_path(path);
   const double give_up = localized.time_s() + tracker.path().duration_s() + config_.drive_margin_s;
@@ -127,7 +135,7 @@ nav::TrackStatus DockRunner::drive(LocalizedTruck& localized, const std::vector<
   return status;
 }
 
-bool DockRunner::follow(LocalizedTruck& localized, const Pose2& end, bool forwards, const nav::LineFollowerConfig& line) {
+bool DockTrialRunner::Impl::follow(LocalizedTruck& localized, const Pose2& end, bool forwards, const nav::LineFollowerConfig& line) {
   const interfaces::TricycleGeometry geometry = localized.world().truck().info().geometry;
   const double give_up = localized.time_s() + config_.insert_timeout_s;
   double next_control = localized.time_s();
@@ -145,7 +153,7 @@ bool DockRunner::follow(LocalizedTruck& localized, const Pose2& end, bool forwar
   return arrived;
 }
 
-DockTrial DockRunner::run(const Pose2& pallet, const Pose2& start, int index, std::uint64_t seed, std::vector<DockSample>& samples) {
+DockTrial DockTrialRunner::Impl::run(const Pose2& pallet, const Pose2& start, int index, std::uint64_t seed, std::vector<DockSample>& samples) {
   DockTrial trial;
   trial.seed = seed;
   trial.pallet = pallet;
@@ -295,8 +303,6 @@ DockTrial DockRunner::run(const Pose2& pallet, const Pose2& start, int index, st
   return trial;
 }
 
-}  // namespace
-
 const char* to_string(DockOutcome outcome) {
   switch (outcome) {
     case DockOutcome::kDocked: return "docked";
@@ -310,16 +316,18 @@ const char* to_string(DockOutcome outcome) {
   return "unknown";
 }
 
+DockTrialRunner::DockTrialRunner(const sim::Scenario& hall, const nav::NdtMap& map, const DockTrialConfig& config)
+    : impl_(std::make_unique<Impl>(hall, map, config)) {}
+DockTrialRunner::~DockTrialRunner() = default;
+Pose2 DockTrialRunner::nominal_pallet() const { return impl_->nominal_; }
+Pose2 DockTrialRunner::look_pose() const { return impl_->look_pose_; }
+DockTrial DockTrialRunner::run(const Pose2& pallet, const Pose2& start, int index, std::uint64_t seed, std::vector<DockSample>& samples) {
+  return impl_->run(pallet, start, index, seed, samples);
+}
+
 DockTrialsResult run_dock_trials(const sim::Scenario& hall, const nav::NdtMap& map, const DockTrialConfig& config, int trials, std::uint64_t seed,
                                  const std::function<void(const std::string&)>& progress) {
-  const auto loading = std::find_if(hall.zones.begin(), hall.zones.end(), [](const sim::ZoneSpec& z) { return z.name == "loading"; });
-  if (loading == hall.zones.end()) throw std::invalid_argument(fmt::format("run_dock_trials: scenario '{}' has no loading zone", hall.name));
-  DockRunner runner(hall, map, config);
-  // The nominal place: near the loading zone's west end, the forks entering from the east.
-  const catalog::PalletGeometry& half = hall.catalog.pallet("eur_half");
-  const Pose2 nominal{loading->min_m.x() + 0.5 * half.length_m + config.max_pallet_offset_m + 0.4,
-                      0.5 * (loading->min_m.y() + loading->max_m.y()), std::numbers::pi};
-  const Pose2 look_pose = compose(nav::approach_pose(nominal, runner.geometry(), config.docking), {config.look_back_m, 0.0, 0.0});
+  DockTrialRunner runner(hall, map, config);
   DockTrialsResult result;
   for (int i = 0; i < trials; ++i) {
     const std::uint64_t trial_seed = seed + static_cast<std::uint64_t>(i);
@@ -328,15 +336,17 @@ DockTrialsResult run_dock_trials(const sim::Scenario& hall, const nav::NdtMap& m
     std::uniform_real_distribution<double> yaw(-config.max_pallet_yaw_rad, config.max_pallet_yaw_rad);
     std::uniform_real_distribution<double> start_lateral(-config.max_start_lateral_m, config.max_start_lateral_m);
     std::uniform_real_distribution<double> start_yaw(-config.max_start_yaw_rad, config.max_start_yaw_rad);
+    const Pose2 nominal = runner.nominal_pallet();
     const Pose2 pallet{nominal.x_m + offset(rng), nominal.y_m + offset(rng), nominal.theta_rad + yaw(rng)};
-    const Pose2 start = compose(look_pose, {0.0, start_lateral(rng), start_yaw(rng)});
+    const Pose2 start = compose(runner.look_pose(), {0.0, start_lateral(rng), start_yaw(rng)});
     DockTrial trial = runner.run(pallet, start, i, trial_seed, result.samples);
     if (progress) {
       if (trial.outcome == DockOutcome::kDocked) {
-        progress(fmt::format("trial {} (seed {}): docked in {:.0f} s ({} attempt(s), {} measurements, {} rejected): lateral {:.1f} mm, yaw "
-                             "{:.2f} deg, {:.1f} mm short, pushed {:.1f} mm; dropped, moved {:.1f} mm",
-                             i, trial_seed, trial.dock_s, trial.attempts, trial.measurements, trial.rejected, 1e3 * trial.lateral_m,
-                             kDeg * trial.yaw_rad, 1e3 * trial.along_m, 1e3 * trial.pushed_m, 1e3 * trial.drop_shift_m));
+        progress(fmt::format("trial {} (seed {}): docked in {:.0f} s ({}, {} attempt(s), {} measurements, {} rejected): lateral {:.1f} mm, "
+                             "yaw {:.2f} deg, {:.1f} mm short, pushed {:.1f} mm; dropped, moved {:.1f} mm",
+                             i, trial_seed, trial.dock_s, trial.planned ? "approach planned" : "from where it stood", trial.attempts,
+                             trial.measurements, trial.rejected, 1e3 * trial.lateral_m, kDeg * trial.yaw_rad, 1e3 * trial.along_m,
+                             1e3 * trial.pushed_m, 1e3 * trial.drop_shift_m));
       } else {
         progress(fmt::format("trial {} (seed {}): {}: {}", i, trial_seed, to_string(trial.outcome), trial.reason));
       }

@@ -19,6 +19,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -111,6 +112,30 @@ struct DockTrial {
 struct DockTrialsResult {
   std::vector<DockTrial> trials;
   std::vector<DockSample> samples;   // the insertions, every tick
+};
+
+/// The trials' world, planner and detector, built once: trials at any placement.
+class DockTrialRunner {
+ public:
+  /// Throws std::invalid_argument for a hall without a loading zone or a catalogue without an
+  /// eur_half pallet.
+  DockTrialRunner(const sim::Scenario& hall, const nav::NdtMap& map, const DockTrialConfig& config);
+  ~DockTrialRunner();
+  DockTrialRunner(const DockTrialRunner&) = delete;
+  DockTrialRunner& operator=(const DockTrialRunner&) = delete;
+
+  /// The pallet's nominal place (centre; theta the direction the forks enter) near the loading
+  /// zone's west end, and where the truck looks for it there.
+  [[nodiscard]] Pose2 nominal_pallet() const;
+  [[nodiscard]] Pose2 look_pose() const;
+  /// One trial: the half pallet at `pallet`, the truck starting at `start`, sensor noise and the
+  /// localization seeded by `seed`; the insertion's ticks appended to `samples` (as trial `index`).
+  [[nodiscard]] DockTrial run(const Pose2& pallet, const Pose2& start, int index, std::uint64_t seed, std::vector<DockSample>& samples);
+
+  class Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
 };
 
 /// `trials` seeded trials (seeds seed, seed + 1, ...) in a World of `hall` (a generated warehouse,

@@ -71,7 +71,7 @@ struct DockingConfig {
   double backrest_gap_m = 0.02;    // docked, the pallet's face stops this short of the backrest
   double max_jump_m = 0.2;         // a measurement this far from the estimate is rejected
   double max_jump_rad = 0.2;
-  double estimate_gain = 0.5;      // share of an accepted measurement blended into the estimate
+  double estimate_gain = 0.2;      // share of an accepted measurement blended into the estimate
   double entry_margin_m = 0.01;    // the fork tips enter when off the pocket centres by less than
                                    // pocket_clearance_m less this; else the docking stops
   LineFollowerConfig line{};

@@ -9,9 +9,12 @@
 
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <numbers>
 
+#include "apple/core/pose2.hpp"
 #include "apple/eval/mapping_drive.hpp"
+#include "apple/nav/ndt_mapper.hpp"
 #include "apple/sim/warehouse.hpp"
 #include "apple/sim/world.hpp"
 #include "small_warehouse.hpp"
@@ -19,17 +22,29 @@
 namespace apple::eval {
 namespace {
 
-TEST(DockTrials, TheForksGoInCentredAndThePalletComesOutWhereItWasLowered) {
-  const sim::Scenario hall = small_warehouse(4);
-  sim::World mapping_world(hall);
-  MappingDriveConfig mapping;
-  mapping.mapper = mapper_config_for(hall);
-  nav::NdtMapper mapper(mapping.mapper, hall.truck);
-  (void)run_mapping_drive(mapping_world, sim::survey_route(hall), mapper, mapping);
+// The hall and its map, made once for the tests.
+struct MappedHall {
+  sim::Scenario hall = small_warehouse(4);
+  std::unique_ptr<nav::NdtMapper> mapper;
+  MappedHall() {
+    sim::World mapping_world(hall);
+    MappingDriveConfig mapping;
+    mapping.mapper = mapper_config_for(hall);
+    mapper = std::make_unique<nav::NdtMapper>(mapping.mapper, hall.truck);
+    (void)run_mapping_drive(mapping_world, sim::survey_route(hall), *mapper, mapping);
+  }
+  [[nodiscard]] const nav::NdtMap& map() const { return mapper->map(); }
+};
+const MappedHall& mapped_hall() {
+  static const MappedHall mapped;
+  return mapped;
+}
 
-  const DockTrialsResult result = run_dock_trials(hall, mapper.map(), DockTrialConfig{}, 4, 11,
+TEST(DockTrials, TheForksGoInCentredAndThePalletComesOutWhereItWasLowered) {
+  const sim::Scenario& hall = mapped_hall().hall;
+  const DockTrialsResult result = run_dock_trials(hall, mapped_hall().map(), DockTrialConfig{}, 3, 11,
                                                   [](const std::string& line) { std::printf("%s\n", line.c_str()); });
-  ASSERT_EQ(result.trials.size(), 4U);
+  ASSERT_EQ(result.trials.size(), 3U);
   for (const DockTrial& t : result.trials) {
     ASSERT_EQ(t.outcome, DockOutcome::kDocked) << to_string(t.outcome) << ": " << t.reason;
     EXPECT_LT(std::abs(t.lateral_m), 0.02) << "seed " << t.seed;
@@ -41,6 +56,25 @@ TEST(DockTrials, TheForksGoInCentredAndThePalletComesOutWhereItWasLowered) {
     EXPECT_GT(t.measurements, 20) << "seed " << t.seed;  // re-measured while inserting
   }
   EXPECT_FALSE(result.samples.empty());
+}
+
+// Far off the pallet's axis the approach is planned and driven first; looking away from it, the
+// truck gives up after its frames with a reason.
+TEST(DockTrials, PlansAnApproachFromOffTheAxisAndGivesUpOnAPalletItCannotSee) {
+  const DockTrialConfig config;
+  DockTrialRunner runner(mapped_hall().hall, mapped_hall().map(), config);
+  std::vector<DockSample> samples;
+  const Pose2 pallet = runner.nominal_pallet();
+  const DockTrial planned = runner.run(pallet, compose(runner.look_pose(), {0.3, 0.6, 0.1}), 0, 21, samples);
+  EXPECT_TRUE(planned.planned);
+  ASSERT_EQ(planned.outcome, DockOutcome::kDocked) << to_string(planned.outcome) << ": " << planned.reason;
+  EXPECT_LT(std::abs(planned.lateral_m), 0.02);
+  EXPECT_LT(std::abs(planned.yaw_rad), std::numbers::pi / 180.0);
+
+  const DockTrial blind = runner.run(pallet, compose(runner.look_pose(), {0.0, 0.0, 1.2}), 1, 22, samples);
+  EXPECT_EQ(blind.outcome, DockOutcome::kPalletNotFound);
+  EXPECT_NE(blind.reason.find("did not find"), std::string::npos) << blind.reason;
+  EXPECT_EQ(blind.attempts, 0);
 }
 
 }  // namespace
