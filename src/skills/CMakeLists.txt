@@ -1,11 +1,12 @@
 # skills: what the robot can do as pure tick functions (pick and place), their recipes and planning.
 apple_add_library(skills
-  SOURCES targets.cpp pick_recipes.cpp cycle_planner.cpp pick_place.cpp
+  SOURCES targets.cpp pick_recipes.cpp cycle_planner.cpp pick_place.cpp reach_map.cpp stands.cpp
   DEPS apple::core apple::catalog apple::interfaces apple::runtime apple::robot apple::control apple::grasp apple::gripper
        apple::perception
   PRIVATE_DEPS fmt::fmt)
 
 apple_add_test(skills_targets_test SOURCES test/targets_test.cpp DEPS apple::skills)
+apple_add_test(skills_stands_test SOURCES test/stands_test.cpp DEPS apple::skills)
 apple_add_test(skills_pick_place_config_test SOURCES test/pick_place_config_test.cpp DEPS apple::skills)
 apple_add_test(skills_state_machine_test SOURCES test/state_machine_test.cpp DEPS apple::skills)
 # Against the simulator, through the executive's loop.
