@@ -10,11 +10,6 @@
 #include <stdexcept>
 
 #include "apple/core/se3.hpp"
-#include "apple/eval/plan_queries.hpp"
-#include "apple/nav/collision_grid.hpp"
-#include "apple/nav/lattice.hpp"
-#include "apple/nav/lattice_planner.hpp"
-#include "apple/nav/path_smoother.hpp"
 #include "apple/perception/fork_mask.hpp"
 #include "apple/sim/world.hpp"
 
@@ -39,17 +34,7 @@ Pose2 pallet_truth(const sim::World& world) {
 class DockTrialRunner::Impl {
  public:
   Impl(const sim::Scenario& hall, const nav::NdtMap& map, const DockTrialConfig& config)
-      : hall_(hall),
-        map_(map),
-        config_(config),
-        footprint_(robot_footprint(hall)),
-        set_(nav::generate_primitives({}, interfaces::TricycleGeometry{hall.catalog.truck.wheelbase_m, 0.5 * hall.catalog.truck.drive_wheel_diameter_m},
-                                      interfaces::TricycleLimits{}, {footprint_})),
-        hall_grid_(hall_collision_grid(hall, set_.collision_cell_m(), config.clearance_m)),
-        grid_(hall_grid_),
-        planner_(set_, grid_, {.time_budget_s = config.plan_budget_s}),
-        smoother_(grid_, footprint_, interfaces::TricycleGeometry{hall.catalog.truck.wheelbase_m, 0.5 * hall.catalog.truck.drive_wheel_diameter_m},
-                  interfaces::TricycleLimits{}) {
+      : hall_(hall), map_(map), config_(config), planner_(hall, config.moves) {
     const catalog::TruckGeometry& truck = hall.catalog.truck;
     const catalog::PalletGeometry& half = hall.catalog.pallet("eur_half");
     // The short side's pockets: three 100 mm stringers across 0.6 m leave 150 mm for a 100 mm fork.
@@ -72,11 +57,6 @@ class DockTrialRunner::Impl {
   // The pallet in the truck's base frame from one fork camera frame, or nothing (not found, not
   // the half pallet's short side, the camera failed).
   std::optional<Pose2> measure(sim::World& world, double fork_height_m);
-  // Tracks `path` with the MPC on the localization until it ends; its last status.
-  nav::TrackStatus drive(LocalizedTruck& localized, const std::vector<nav::PathPoint>& path);
-  // Drives along the line to `end` (odometry frame) until there; false when it gave up.
-  bool follow(LocalizedTruck& localized, const Pose2& end, bool forwards, const nav::LineFollowerConfig& line);
-  void stop(LocalizedTruck& localized, double seconds);
   // Whether the line follower can take the truck at `pose` onto the docking line of `approach`
   // from here: near the line, and not past the approach pose.
   [[nodiscard]] bool in_capture(const Pose2& pose, const Pose2& approach) const {
@@ -88,12 +68,7 @@ class DockTrialRunner::Impl {
   const sim::Scenario& hall_;
   const nav::NdtMap& map_;
   const DockTrialConfig& config_;
-  nav::Footprint footprint_;
-  nav::PrimitiveSet set_;
-  nav::CollisionGrid hall_grid_;
-  nav::CollisionGrid grid_;  // the hall's, with the pallet the camera saw
-  nav::LatticePlanner planner_;
-  nav::PathSmoother smoother_;
+  HallPlanner planner_;  // the hall's grid, with the pallet the camera saw
   nav::DockingGeometry geometry_;
   perception::PalletDetectorWorkspace detector_workspace_;
   interfaces::DepthFrame frame_;
@@ -107,50 +82,6 @@ std::optional<Pose2> DockTrialRunner::Impl::measure(sim::World& world, double fo
       perception::detect_pallet(frame_.cloud, frame_.T_base_camera, hall_.catalog.pallets, config_.detector, detector_workspace_);
   if (d.status != perception::PalletStatus::kFound || d.model.pallet != "eur_half" || d.model.long_side) return std::nullopt;
   return Pose2{d.center_xy.x(), d.center_xy.y(), d.pose.yaw};
-}
-
-void DockTrialRunner::Impl::stop(LocalizedTruck& localized, double seconds) {
-  (void)localized.world().truck().command({0.0, localized.state().steering_rad});
-  localized.step_for(seconds);
-}
-
-nav::TrackStatus DockTrialRunner::Impl::drive(LocalizedTruck& localized, const std::vector<nav::PathPoint>& path) {
-  nav::MpcTracker tracker(localized.world().truck().info().geometry, localized.world().truck().info().limits, config_.mpc);
-  tracker.set_path(path);
-  const double give_up = localized.time_s() + tracker.path().duration_s() + config_.drive_margin_s;
-  double next_control = localized.time_s();
-  nav::TrackStatus status = nav::TrackStatus::kTracking;
-  while (localized.time_s() < give_up) {
-    if (localized.time_s() + 1e-9 >= next_control) {
-      next_control += config_.control_period_s;
-      const interfaces::TruckState& state = localized.state();
-      const nav::TrackCommand c = tracker.command(localized.estimate(), {state.speed_m_s, state.steering_rad}, config_.control_period_s);
-      (void)localized.world().truck().command(c.drive);
-      status = c.status;
-      if (status != nav::TrackStatus::kTracking) break;
-    }
-    localized.step();
-  }
-  stop(localized, 0.3);
-  return status;
-}
-
-bool DockTrialRunner::Impl::follow(LocalizedTruck& localized, const Pose2& end, bool forwards, const nav::LineFollowerConfig& line) {
-  const interfaces::TricycleGeometry geometry = localized.world().truck().info().geometry;
-  const double give_up = localized.time_s() + config_.insert_timeout_s;
-  double next_control = localized.time_s();
-  bool arrived = false;
-  while (localized.time_s() < give_up && !arrived) {
-    if (localized.time_s() + 1e-9 >= next_control) {
-      next_control += config_.control_period_s;
-      const nav::LineCommand c = nav::follow_line(localized.odometry(), end, forwards, geometry, line);
-      (void)localized.world().truck().command(c.drive);
-      arrived = c.status != nav::LineStatus::kFollowing;
-    }
-    localized.step();
-  }
-  stop(localized, 0.3);
-  return arrived;
 }
 
 DockTrial DockTrialRunner::Impl::run(const Pose2& pallet, const Pose2& start, int index, std::uint64_t seed, std::vector<DockSample>& samples) {
@@ -192,29 +123,25 @@ DockTrial DockTrialRunner::Impl::run(const Pose2& pallet, const Pose2& start, in
   trial.first_detection_error_m = distance(pallet_map, pallet);
   trial.first_detection_error_rad = wrap_angle(pallet_map.theta_rad - pallet.theta_rad);
   const catalog::PalletGeometry& half = hall_.catalog.pallet("eur_half");
-  grid_ = hall_grid_;
-  nav::block_rectangle(grid_, pallet_map, Eigen::Vector2d(0.5 * half.length_m + config_.clearance_m, 0.5 * half.width_m + config_.clearance_m));
-  planner_.grid_changed();
-  smoother_.grid_changed();
+  planner_.reset_grid();
+  planner_.block(pallet_map, Eigen::Vector2d(0.5 * half.length_m, 0.5 * half.width_m));
   // Near the pallet's axis the insertion's line follower takes the truck from where it stands; else
   // the approach pose is planned, smoothed and driven to first.
   const Pose2 approach = nav::approach_pose(pallet_map, geometry_, config_.docking);
   if (!in_capture(localized.estimate(), approach)) {
-    const Pose2 from = localized.estimate();
-    const nav::PlannedPath plan = planner_.plan(from, approach);
-    if (plan.status != nav::PlanStatus::kFound) {
-      return fail(DockOutcome::kNoPlan, fmt::format("no path to the approach pose: {}", nav::to_string(plan.status)));
+    const PlannedDrive planned = planner_.plan(localized.estimate(), approach, localized.state().steering_rad);
+    if (planned.plan != nav::PlanStatus::kFound) {
+      return fail(DockOutcome::kNoPlan, fmt::format("no path to the approach pose: {}", nav::to_string(planned.plan)));
     }
-    const nav::SmoothedPath smoothed = smoother_.smooth(nav::path_points(plan, set_, grid_), from, approach, localized.state().steering_rad);
     trial.planned = true;
-    trial.smoothed = smoothed.status == nav::SmoothStatus::kSmoothed;
-    const nav::TrackStatus drove = drive(localized, smoothed.points);
+    trial.smoothed = planned.smooth == nav::SmoothStatus::kSmoothed;
+    const nav::TrackStatus drove = track_path(localized, planned.points, config_.moves);
     // Beside the end of a lattice path (the smoother fell back to it) is good enough when the
     // line follower can take it from there.
     const bool close = drove == nav::TrackStatus::kEndMissed && in_capture(localized.estimate(), approach);
     if (drove != nav::TrackStatus::kArrived && !close) {
       return fail(DockOutcome::kDriveFailed, fmt::format("the approach drive ended {} ({}, {:.1f} m)", nav::to_string(drove),
-                                                         nav::to_string(smoothed.status), smoothed.length_m));
+                                                         nav::to_string(planned.smooth), planned.length_m));
     }
   }
   const Pose2 off_line = relative_pose(nav::approach_pose(pallet, geometry_, config_.docking), localized.truth());
@@ -235,9 +162,10 @@ DockTrial DockTrialRunner::Impl::run(const Pose2& pallet, const Pose2& start, in
     ++trial.measurements;
     inserting_since = localized.time_s();
     double next_control = inserting_since, next_frame = inserting_since + config_.camera_period_s;
+    const double control_period = config_.moves.control_period_s;
     while (localized.time_s() < inserting_since + config_.insert_timeout_s) {
       if (localized.time_s() + 1e-9 >= next_control) {
-        next_control += config_.control_period_s;
+        next_control += control_period;
         if (localized.time_s() + 1e-9 >= next_frame) {
           next_frame += config_.camera_period_s;
           if (const std::optional<Pose2> m = measure(world, localized.state().fork_height_m)) {
@@ -258,12 +186,12 @@ DockTrial DockTrialRunner::Impl::run(const Pose2& pallet, const Pose2& start, in
       }
       localized.step();
     }
-    stop(localized, 0.5);
+    stop_truck(localized, 0.5);
     if (c.status != nav::DockStatus::kMisaligned) break;
     if (trial.attempts == config_.attempts) break;
     nav::LineFollowerConfig out = config_.docking.line;
     out.speed_m_s = 0.2;
-    (void)follow(localized, nav::approach_pose(*docking.pallet(), geometry_, config_.docking), true, out);
+    (void)follow_line(localized, nav::approach_pose(*docking.pallet(), geometry_, config_.docking), true, LineFrame::kOdometry, out, config_.moves);
   }
   trial.attempts = std::min(trial.attempts, config_.attempts);
   trial.insertion_s = localized.time_s() - inserting_since;
@@ -296,7 +224,7 @@ DockTrial DockTrialRunner::Impl::run(const Pose2& pallet, const Pose2& start, in
   const Pose2 lowered = pallet_truth(world);
   nav::LineFollowerConfig out = config_.docking.line;
   out.speed_m_s = 0.3;
-  (void)follow(localized, compose(localized.odometry(), {config_.drop_out_m, 0.0, 0.0}), true, out);
+  (void)follow_line(localized, compose(localized.odometry(), {config_.drop_out_m, 0.0, 0.0}), true, LineFrame::kOdometry, out, config_.moves);
   trial.drop_shift_m = distance(pallet_truth(world), lowered);
   trial.outcome = DockOutcome::kDocked;
   (void)truck.command({});

@@ -25,7 +25,7 @@
 
 #include "apple/core/pose2.hpp"
 #include "apple/eval/localized_truck.hpp"
-#include "apple/nav/mpc_tracker.hpp"
+#include "apple/eval/truck_moves.hpp"
 #include "apple/nav/ndt_map.hpp"
 #include "apple/nav/pallet_docking.hpp"
 #include "apple/perception/pallet_detector.hpp"
@@ -35,13 +35,10 @@ namespace apple::eval {
 
 struct DockTrialConfig {
   nav::DockingConfig docking;
-  nav::MpcConfig mpc;
+  TruckMoveConfig moves;             // the planned approach, the control rate, the line's timeout
   LocalizationConfig localization;
   perception::PalletDetectorConfig detector;
-  double control_period_s = 0.02;    // 50 Hz
   double camera_period_s = 0.2;      // fork camera frames while inserting
-  double clearance_m = 0.1;          // obstacles of the planner's grid grown by this
-  double plan_budget_s = 0.3;
   double settle_s = 1.5;             // standing at the start: the localization settles, the forks go down
   // The placement: the pallet's offset from its nominal place (uniform in the square and the yaw
   // range), the truck's start look_back_m beyond the nominal pallet's approach pose, off its axis
@@ -56,7 +53,6 @@ struct DockTrialConfig {
   double capture_lateral_m = 0.25;
   double capture_heading_rad = 0.25;
   int look_frames = 5;               // frames tried before the pallet counts as not found
-  double drive_margin_s = 20.0;      // the approach drive is given up this long after its profile
   double insert_timeout_s = 60.0;
   int attempts = 2;                  // insertions, the retries after a pocket it would have missed
   double drop_out_m = 1.6;           // driven forwards after lowering: the forks out of the pallet
