@@ -4,7 +4,7 @@
 // loading zone and the truck, on its own sensors (fork camera, NDT-MCL, odometry), finds it,
 // approaches, backs its forks in while re-measuring, lifts, lowers and drives out; measured against
 // the simulator's truth. Writes DIR/summary.json, DIR/trials.csv, DIR/insertion.csv,
-// DIR/insertion.png and DIR/final_errors.png.
+// DIR/insertion.png, DIR/insertion_forks_in.png and DIR/final_errors.png.
 
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
@@ -116,11 +116,14 @@ void append(plot::Series& series, double x, double y) {
 }
 void gap(plot::Series& series) { append(series, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()); }
 
-void write_pictures(const std::filesystem::path& out, const eval::DockTrialsResult& r) {
+// The insertion's lateral errors over the distance still to go, of the ticks with less than
+// `within_m` to go.
+void write_insertion(const std::filesystem::path& file, const std::string& title, const eval::DockTrialsResult& r, double within_m) {
   plot::Series truth{.name = "truth: reference point off the pallet's axis"};
   plot::Series seen{.name = "as the docking saw it (odometry, fork camera)"};
   int trial = -1;
   for (const eval::DockSample& s : r.samples) {
+    if (s.remaining_m > within_m) continue;
     if (s.trial != trial) {
       gap(truth);
       gap(seen);
@@ -129,9 +132,16 @@ void write_pictures(const std::filesystem::path& out, const eval::DockTrialsResu
     append(truth, s.remaining_m, 1e3 * s.true_lateral_m);
     append(seen, s.remaining_m, 1e3 * s.lateral_m);
   }
-  plot::write_line_plot_png(out / "insertion.png", {.title = "Insertion: lateral error over the distance still to go (every trial, 20 ms ticks)",
-                                                    .x_label = "distance to the docked pose [m]", .y_label = "lateral error [mm]",
-                                                    .series = {truth, seen}, .width_px = 1200, .height_px = 500});
+  plot::write_line_plot_png(file, {.title = title, .x_label = "distance to the docked pose [m]", .y_label = "lateral error [mm]",
+                                   .series = {truth, seen}, .width_px = 1200, .height_px = 500});
+}
+
+// `entry_m`: the distance to go at which the fork tips enter the pockets.
+void write_pictures(const std::filesystem::path& out, const eval::DockTrialsResult& r, double entry_m) {
+  write_insertion(out / "insertion.png", "Insertion: lateral error over the distance still to go (every trial, 20 ms ticks)", r,
+                  std::numeric_limits<double>::infinity());
+  write_insertion(out / "insertion_forks_in.png",
+                  fmt::format("The last {:.2f} m: the fork tips in the pockets (every trial, 20 ms ticks)", entry_m), r, entry_m);
   plot::Series crosses{.name = "a docked trial: the pallet on the forks"};
   constexpr double kArm_mm = 0.25, kArm_deg = 0.02;
   for (const eval::DockTrial& t : r.trials) {
@@ -202,7 +212,7 @@ int run_dock(const DockOptions& options) {
                        s.true_heading_rad, s.speed_m_s);
   }
   write_file_atomically(out / "insertion.csv", csv);
-  write_pictures(out, result);
+  write_pictures(out, result, hall.catalog.truck.fork_length_m - config.docking.backrest_gap_m);
   if (options.json) {
     fmt::print("{}\n", summary.dump(2));
   } else {
@@ -211,7 +221,7 @@ int run_dock(const DockOptions& options) {
               summary["success"].get<int>(), result.trials.size(), summary["within_goal_1cm_0.5deg"].get<int>(),
               summary["lateral_mm"]["median"].get<double>(), summary["lateral_mm"]["max"].get<double>(),
               summary["yaw_deg"]["median"].get<double>(), summary["yaw_deg"]["max"].get<double>(), summary["dock_s"]["median"].get<double>());
-    log->info("  wrote {}/{{summary.json, trials.csv, insertion.csv, insertion.png, final_errors.png}}", out.string());
+    log->info("  wrote {}/{{summary.json, trials.csv, insertion.csv, insertion.png, insertion_forks_in.png, final_errors.png}}", out.string());
   }
   return summary["success"].get<int>() == static_cast<int>(result.trials.size()) ? kExitOk : kExitNotFound;
 }

@@ -34,5 +34,6 @@ void add_eval_plan_command(CLI::App& eval, int& exit_code);
 /// `apple eval drive` (cmd_eval_drive.cpp, docs/nav.md).
 void add_eval_drive_command(CLI::App& eval, int& exit_code);
 void add_eval_dock_command(CLI::App& eval, int& exit_code);
+void add_eval_stands_command(CLI::App& eval, int& exit_code);
 
 }  // namespace apple::cli

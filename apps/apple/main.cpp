@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
   apple::cli::add_eval_plan_command(*eval, exit_code);
   apple::cli::add_eval_drive_command(*eval, exit_code);
   apple::cli::add_eval_dock_command(*eval, exit_code);
+  apple::cli::add_eval_stands_command(*eval, exit_code);
 #ifdef APPLE_HAS_BENCH
   apple::cli::add_bench_command(app, exit_code);
 #endif

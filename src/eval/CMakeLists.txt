@@ -1,6 +1,6 @@
 # eval: evaluations in simulation behind `apple eval` (randomized grasp trials) and `apple map build`
 # (the mapping drive).
-apple_add_library(eval SOURCES grasp_trial.cpp route_drive.cpp trajectory_error.cpp mapping_drive.cpp localize_drive.cpp plan_queries.cpp localized_truck.cpp truck_moves.cpp tracking_drive.cpp dock_trials.cpp
+apple_add_library(eval SOURCES grasp_trial.cpp route_drive.cpp trajectory_error.cpp mapping_drive.cpp localize_drive.cpp plan_queries.cpp localized_truck.cpp truck_moves.cpp tracking_drive.cpp dock_trials.cpp stand_trials.cpp
   DEPS apple::core apple::interfaces apple::robot apple::hqp apple::control apple::grasp apple::gripper apple::perception apple::skills apple::sim apple::nav
   PRIVATE_DEPS fmt::fmt)
 
@@ -10,3 +10,4 @@ apple_add_test(eval_localize_drive_test SOURCES test/localize_drive_test.cpp DEP
 apple_add_test(eval_plan_queries_test SOURCES test/plan_queries_test.cpp DEPS apple::eval apple::nav apple::sim)
 apple_add_test(eval_tracking_drive_test SOURCES test/tracking_drive_test.cpp DEPS apple::eval apple::nav apple::sim)
 apple_add_test(eval_dock_trials_test SOURCES test/dock_trials_test.cpp DEPS apple::eval apple::nav apple::sim)
+apple_add_test(eval_stand_trials_test SOURCES test/stand_trials_test.cpp DEPS apple::eval apple::nav apple::sim)

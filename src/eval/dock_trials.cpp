@@ -128,21 +128,25 @@ DockTrial DockTrialRunner::Impl::run(const Pose2& pallet, const Pose2& start, in
   // Near the pallet's axis the insertion's line follower takes the truck from where it stands; else
   // the approach pose is planned, smoothed and driven to first.
   const Pose2 approach = nav::approach_pose(pallet_map, geometry_, config_.docking);
-  if (!in_capture(localized.estimate(), approach)) {
-    const PlannedDrive planned = planner_.plan(localized.estimate(), approach, localized.state().steering_rad);
+  // A drive that stalls, leaves its path or ends beside a lattice path's end outside the capture
+  // region is planned again from where it stopped; stopped inside the planner's clearance, it
+  // backs off first.
+  nav::TrackStatus drove = nav::TrackStatus::kNoPath;
+  for (int drives = 0; drives < config_.drives && !in_capture(localized.estimate(), approach); ++drives) {
+    PlannedDrive planned = planner_.plan(localized.estimate(), approach, localized.state().steering_rad);
+    if (planned.plan == nav::PlanStatus::kStartBlocked && back_off(localized, planner_, config_.back_off_m, config_.docking.line, config_.moves)) {
+      planned = planner_.plan(localized.estimate(), approach, localized.state().steering_rad);
+    }
     if (planned.plan != nav::PlanStatus::kFound) {
       return fail(DockOutcome::kNoPlan, fmt::format("no path to the approach pose: {}", nav::to_string(planned.plan)));
     }
     trial.planned = true;
     trial.smoothed = planned.smooth == nav::SmoothStatus::kSmoothed;
-    const nav::TrackStatus drove = track_path(localized, planned.points, config_.moves);
-    // Beside the end of a lattice path (the smoother fell back to it) is good enough when the
-    // line follower can take it from there.
-    const bool close = drove == nav::TrackStatus::kEndMissed && in_capture(localized.estimate(), approach);
-    if (drove != nav::TrackStatus::kArrived && !close) {
-      return fail(DockOutcome::kDriveFailed, fmt::format("the approach drive ended {} ({}, {:.1f} m)", nav::to_string(drove),
-                                                         nav::to_string(planned.smooth), planned.length_m));
-    }
+    drove = track_path(localized, planned.points, config_.moves);
+  }
+  if (!in_capture(localized.estimate(), approach)) {
+    return fail(DockOutcome::kDriveFailed, fmt::format("{} approach drives ended ({} the last) outside the line follower's reach of the "
+                                                       "approach pose", config_.drives, nav::to_string(drove)));
   }
   const Pose2 off_line = relative_pose(nav::approach_pose(pallet, geometry_, config_.docking), localized.truth());
   trial.approach_error_m = off_line.y_m;

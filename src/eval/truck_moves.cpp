@@ -53,13 +53,16 @@ void stop_truck(LocalizedTruck& truck, double seconds) {
 }
 
 nav::TrackStatus track_path(LocalizedTruck& truck, std::span<const nav::PathPoint> path, const TruckMoveConfig& config) {
+  // A plan from the goal's own lattice state has no motion: the truck stands beside the goal.
+  if (path.size() < 2) return nav::TrackStatus::kEndMissed;
   const interfaces::TruckInfo info = truck.world().truck().info();
   nav::MpcTracker tracker(info.geometry, info.limits, config.mpc);
   tracker.set_path(path);
   const double give_up = truck.time_s() + tracker.path().duration_s() + config.drive_margin_s;
   double next_control = truck.time_s();
   nav::TrackStatus status = nav::TrackStatus::kTracking;
-  while (truck.time_s() < give_up) {
+  double best_progress_m = -1.0, progressed_at_s = truck.time_s();
+  while (truck.time_s() < give_up && truck.time_s() - progressed_at_s < config.stall_s) {
     if (truck.time_s() + 1e-9 >= next_control) {
       next_control += config.control_period_s;
       const interfaces::TruckState& state = truck.state();
@@ -67,6 +70,10 @@ nav::TrackStatus track_path(LocalizedTruck& truck, std::span<const nav::PathPoin
       (void)truck.world().truck().command(c.drive);
       status = c.status;
       if (status != nav::TrackStatus::kTracking) break;
+      if (c.progress_m > best_progress_m + 0.01 || c.steering_in_place) {
+        best_progress_m = std::max(best_progress_m, c.progress_m);
+        progressed_at_s = truck.time_s();
+      }
     }
     truck.step();
   }
@@ -92,6 +99,15 @@ bool follow_line(LocalizedTruck& truck, const Pose2& end, bool forwards, LineFra
   }
   stop_truck(truck, 0.3);
   return arrived;
+}
+
+bool back_off(LocalizedTruck& truck, const HallPlanner& planner, double distance_m, const nav::LineFollowerConfig& line,
+              const TruckMoveConfig& config) {
+  for (const double direction : {1.0, -1.0}) {
+    const Pose2 end = compose(truck.estimate(), {direction * distance_m, 0.0, 0.0});
+    if (planner.free(end)) return follow_line(truck, end, direction > 0.0, LineFrame::kMap, line, config);
+  }
+  return false;
 }
 
 }  // namespace apple::eval

@@ -127,13 +127,14 @@ void World::Impl::control_truck() {
     const int dof = truck.base_dof[i];
     force[i] = force_nv[static_cast<std::size_t>(dof)] + d->qfrc_bias[dof];
   }
+  // Beyond the traction limits the three forces shrink together: clamped one by one, a turn's
+  // torque was cut while the sideways force that goes with it (the centre of mass is 1.3 m ahead
+  // of the axle) was not, and a truck turning sharply from standing slid sideways.
   const double planar_N = std::hypot(force[0], force[1]);
-  const bool blocked = planar_N > cfg.max_traction_force_N || std::abs(force[2]) > cfg.max_traction_torque_N_m;
-  if (planar_N > cfg.max_traction_force_N) {
-    force[0] *= cfg.max_traction_force_N / planar_N;
-    force[1] *= cfg.max_traction_force_N / planar_N;
-  }
-  force[2] = std::clamp(force[2], -cfg.max_traction_torque_N_m, cfg.max_traction_torque_N_m);
+  const double scale = std::min({1.0, cfg.max_traction_force_N / std::max(planar_N, 1e-12),
+                                 cfg.max_traction_torque_N_m / std::max(std::abs(force[2]), 1e-12)});
+  const bool blocked = scale < 1.0;
+  for (double& f : force) f *= scale;
   if (blocked) {  // the wheels slide: the target stays with the truck instead of running away
     truck.target = {start[0] + d->qpos[truck.base_qpos[0]], start[1] + d->qpos[truck.base_qpos[1]],
                     start[2] + d->qpos[truck.base_qpos[2]]};

@@ -27,7 +27,8 @@ struct TruckMoveConfig {
   double control_period_s = 0.02;  // 50 Hz
   double clearance_m = 0.1;        // obstacles of the planner's grid grown by this
   double plan_budget_s = 0.3;
-  double drive_margin_s = 20.0;    // a drive is given up this long after its profile's duration
+  double drive_margin_s = 20.0;    // a drive is given up this long after its profile's duration,
+  double stall_s = 4.0;            // or when it has not got 1 cm farther along its path in this long
   double line_timeout_s = 60.0;    // a straight line is given up after this
 };
 
@@ -65,8 +66,11 @@ class HallPlanner {
 
 /// Commands a stop and steps `seconds`.
 void stop_truck(LocalizedTruck& truck, double seconds);
-/// Tracks `path` with the MPC on the localization's estimate until it ends (or its profile's
-/// duration and the margin pass); then stops. The tracker's last status.
+/// Tracks `path` with the MPC on the localization's estimate until it ends, or its profile's
+/// duration and the margin pass, or it stalls (no progress for stall_s: the tracker can stand still
+/// beside its reference where a sharp turn left it off the path); then stops. The tracker's last
+/// status (kTracking when given up: replan from where it stands; kEndMissed for a path of fewer
+/// than two points, planned from the goal's own lattice state).
 nav::TrackStatus track_path(LocalizedTruck& truck, std::span<const nav::PathPoint> path, const TruckMoveConfig& config);
 /// Which pose a straight line is followed on.
 enum class LineFrame : bool { kMap, kOdometry };
@@ -74,5 +78,12 @@ enum class LineFrame : bool { kMap, kOdometry };
 /// timeout; then stops. Whether it arrived.
 bool follow_line(LocalizedTruck& truck, const Pose2& end, bool forwards, LineFrame frame, const nav::LineFollowerConfig& line,
                  const TruckMoveConfig& config);
+
+/// A truck that stopped inside the planner's clearance (off its path after a sharp turn) cannot
+/// plan from there (kStartBlocked): it drives straight ahead or back by `distance_m`, whichever end
+/// is free in `planner`'s grid (ahead first), on its localization. Whether it found a free end and
+/// got there.
+bool back_off(LocalizedTruck& truck, const HallPlanner& planner, double distance_m, const nav::LineFollowerConfig& line,
+              const TruckMoveConfig& config);
 
 }  // namespace apple::eval

@@ -21,7 +21,9 @@ namespace apple::skills {
 
 struct StandConfig {
   double step_m = 0.02;            // candidate stands along a side this far apart
-  double clearance_m = 0.05;       // the robot's outline from the pallet's edge, at the nearest
+  double clearance_m = 0.2;        // the robot's outline from the pallet's edge, at the nearest
+                                   // (a planner snapping its start to a 0.2 m lattice must still
+                                   // find the truck free there)
   double standoff_range_m = 0.3;   // and up to this much farther out,
   double standoff_step_m = 0.05;   // in these steps
   double overhang_m = 1.0;         // candidates this far past the pallet's corners along a side

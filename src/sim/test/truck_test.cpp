@@ -68,6 +68,33 @@ TEST(SimTruck, WithTruthfulEncodersTheOdometryIsTheTruth) {
   }
 }
 
+// Sharp turns from standing, the steering near its limit, forwards and backwards, beyond what the
+// traction gives at the acceleration limit: the fixed axle never slides sideways faster than the
+// pose servo's few cm/s of lag. (Clamped one by one, the turn's torque was cut and the sideways
+// force that goes with it was not: the truck slid at 2 to 4 m/s while its encoders said it turned.)
+TEST(SimTruck, SharpTurnsFromStandingNeverSlideSideways) {
+  for (const double steering : {-1.4, 1.3}) {
+    for (const double speed : {-0.35, 0.5}) {
+      World world(open_hall(false), with_truck(TruckModelConfig::ideal()));
+      ASSERT_EQ(world.truck().command({.speed_m_s = 0.0, .steering_rad = steering}), interfaces::TruckStatus::kOk);
+      world.step_for(2.0);
+      ASSERT_EQ(world.truck().command({.speed_m_s = speed, .steering_rad = steering}), interfaces::TruckStatus::kOk);
+      double worst_sideways_m_s = 0.0;
+      Pose2 before = truth(world);
+      const double start_heading = before.theta_rad;
+      for (int i = 0; i < 750; ++i) {
+        world.step();
+        const Pose2 now = truth(world);
+        const Pose2 moved = relative_pose(before, now);
+        worst_sideways_m_s = std::max(worst_sideways_m_s, std::abs(moved.y_m) / world.timestep_s());
+        before = now;
+      }
+      EXPECT_GT(std::abs(wrap_angle(before.theta_rad - start_heading)), 0.5) << "steering " << steering << ", speed " << speed;
+      EXPECT_LT(worst_sideways_m_s, 0.1) << "steering " << steering << ", speed " << speed;
+    }
+  }
+}
+
 TEST(SimTruck, EncodersDeviateFromTheTruthAsConfigured) {
   // Gentle acceleration (no slip) and a straight command: the truck goes (1 + radius error) times
   // as far as the encoder says and, its steering really off by the offset, turns by

@@ -1,0 +1,165 @@
+#include "apple/eval/stand_trials.hpp"
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+
+#include "apple/robot/kinematics.hpp"
+#include "apple/robot/model.hpp"
+#include "apple/sim/world.hpp"
+#include "apple/skills/pick_place_config.hpp"
+
+namespace apple::eval {
+namespace {
+
+constexpr double kDeg = 180.0 / std::numbers::pi;
+
+// The reach map of the pick skill (its default configuration) for bottles on a EUR pallet.
+skills::ReachMap bottle_reach(const sim::Scenario& hall) {
+  const robot::Model model = robot::Model::from_urdf_file(hall.urdf);
+  robot::KinematicsData kinematics(model);
+  robot::forward_kinematics(model, JointVector::Zero(model.dof()), kinematics);
+  const Eigen::Vector3d shoulder = kinematics.T_root_link[static_cast<std::size_t>(model.link_index(hall.catalog.arm.shoulder_link))].translation();
+  const skills::PickPlaceConfig skill;
+  return {shoulder, hall.catalog.goods_type("bottle"), hall.catalog.pallet("eur").height_m, skill.interval, hall.catalog.gripper.fingers,
+          skill.target};
+}
+
+// How far the robot's outline stands out to its right (the arm's side).
+double right_extent_m(const nav::Footprint& footprint) {
+  double extent = 0.0;
+  for (const nav::Rectangle& part : footprint.parts) extent = std::max(extent, -part.y_min_m);
+  return extent;
+}
+
+}  // namespace
+
+StandTrialsResult run_stand_trials(const sim::Scenario& hall, const nav::NdtMap& map, const StandTrialConfig& config, int trials, std::uint64_t seed,
+                                   const std::function<void(const std::string&)>& progress) {
+  const auto loading = std::find_if(hall.zones.begin(), hall.zones.end(), [](const sim::ZoneSpec& z) { return z.name == "loading"; });
+  if (loading == hall.zones.end()) throw std::invalid_argument(fmt::format("stand trials: scenario '{}' has no loading zone", hall.name));
+  const skills::ReachMap reach = bottle_reach(hall);
+  HallPlanner planner(hall, config.moves);
+  const double right_extent = right_extent_m(planner.footprint());
+  const catalog::PalletGeometry& eur = hall.catalog.pallet("eur");
+  const catalog::GoodsGeometry& bottle = hall.catalog.goods_type("bottle");
+  // North of the truck's start in the loading zone, with room round it for stands on every side.
+  const Pose2 nominal{0.5 * (loading->min_m.x() + loading->max_m.x()) + 0.5, 0.5 * (loading->min_m.y() + loading->max_m.y()) + 2.0, 0.0};
+  StandTrialsResult result;
+  for (int t = 0; t < trials; ++t) {
+    StandTrial trial;
+    trial.seed = seed + static_cast<std::uint64_t>(t);
+    std::mt19937_64 rng(trial.seed);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    const auto between = [&](double low, double high) { return low + (high - low) * unit(rng); };
+    trial.pallet = {nominal.x_m + between(-1.0, 1.0) * config.max_pallet_offset_m, nominal.y_m + between(-1.0, 1.0) * config.max_pallet_offset_m,
+                    between(-1.0, 1.0) * config.max_pallet_yaw_rad};
+    const int rows = config.min_rows + static_cast<int>(unit(rng) * (config.max_rows - config.min_rows + 1));
+    const int columns = config.min_columns + static_cast<int>(unit(rng) * (config.max_columns - config.min_columns + 1));
+    const double pitch = between(config.min_pitch_m, config.max_pitch_m);
+
+    // The scenario: the hall, the storage pallet and its bottles, standing on the deck.
+    sim::Scenario scenario = hall;
+    scenario.seed = trial.seed;
+    scenario.pallets.push_back({.name = "storage", .geometry = eur, .pose = trial.pallet, .load_height_m = 0.0, .where = "stand trial"});
+    std::vector<Eigen::Vector2d> goods;
+    const double c = std::cos(trial.pallet.theta_rad), s = std::sin(trial.pallet.theta_rad);
+    const double max_u = 0.5 * eur.length_m - bottle.radius_m - 0.01, max_v = 0.5 * eur.width_m - bottle.radius_m - 0.01;
+    for (int r = 0; r < rows; ++r) {
+      for (int k = 0; k < columns; ++k) {
+        const double u = (k - 0.5 * (columns - 1)) * pitch, v = (r - 0.5 * (rows - 1)) * pitch;
+        if (std::abs(u) > max_u || std::abs(v) > max_v) continue;
+        const Eigen::Vector2d p(trial.pallet.x_m + c * u - s * v, trial.pallet.y_m + s * u + c * v);
+        goods.push_back(p);
+        scenario.goods.push_back({.name = fmt::format("storage_bottle_{:02d}", goods.size() - 1), .shape = bottle,
+                                  .p_world_bottom = Eigen::Vector3d(p.x(), p.y(), eur.height_m), .where = "stand trial"});
+      }
+    }
+    trial.goods = static_cast<int>(goods.size());
+    trial.goods_xy = goods;
+
+    // The stands, with the pallet in the planner's grid and every stand (and the point before it
+    // on its line) free there.
+    planner.reset_grid();
+    planner.block(trial.pallet, Eigen::Vector2d(0.5 * eur.length_m, 0.5 * eur.width_m));
+    const auto stand_free = [&](const Pose2& stand) { return planner.free(stand) && planner.free(compose(stand, {-config.lead_m, 0.0, 0.0})); };
+    const skills::StandPlan plan = skills::choose_stands(trial.pallet, eur, goods, reach, right_extent, config.stands, stand_free);
+    trial.unreachable = static_cast<int>(plan.unreachable.size());
+
+    sim::World world(scenario);
+    LocalizedTruck truck(world, map, config.localization, trial.seed);
+    truck.step_for(config.settle_s);
+    const double began = truck.time_s();
+    const skills::Stand* last = nullptr;
+    for (const skills::Stand& stand : plan.stands) {
+      StandVisit visit;
+      visit.stand = stand.pose;
+      visit.side = stand.side;
+      visit.goods = static_cast<int>(stand.goods.size());
+      // A new side: a planned drive to the stand's line, lead_m before it. The same side: along the
+      // last stand's line to lead_m before this one (when its line is another), then along its own.
+      const Pose2 entry = compose(stand.pose, {-config.lead_m, 0.0, 0.0});
+      visit.planned = last == nullptr || last->side != stand.side;
+      bool forwards = true;
+      if (visit.planned) {
+        // Planned again from where a drive stopped short (stalled, off its path after a sharp turn,
+        // or beside a lattice path's end); stopped inside the planner's clearance, it backs off first.
+        nav::TrackStatus end = nav::TrackStatus::kNoPath;
+        for (int drives = 0; drives < config.drives && end != nav::TrackStatus::kArrived; ++drives) {
+          PlannedDrive drive = planner.plan(truck.estimate(), entry, truck.state().steering_rad);
+          if (drive.plan == nav::PlanStatus::kStartBlocked && back_off(truck, planner, config.back_off_m, config.line, config.moves)) {
+            drive = planner.plan(truck.estimate(), entry, truck.state().steering_rad);
+          }
+          if (drive.plan != nav::PlanStatus::kFound) {
+            visit.reason = fmt::format("no path to the side: {}", nav::to_string(drive.plan));
+            break;
+          }
+          end = track_path(truck, drive.points, config.moves);
+        }
+        // Beside the end of the line's entry, the line follower takes it from there.
+        if (visit.reason.empty() && end != nav::TrackStatus::kArrived && end != nav::TrackStatus::kEndMissed) {
+          visit.reason = fmt::format("the drive to the side ended {} ({} drives)", nav::to_string(end), config.drives);
+        }
+      } else if (const Pose2 to_next = relative_pose(last->pose, stand.pose); std::abs(to_next.y_m) > config.same_line_m) {
+        const Pose2 on_last_line = compose(last->pose, {relative_pose(last->pose, entry).x_m, 0.0, 0.0});
+        if (!follow_line(truck, on_last_line, relative_pose(truck.estimate(), on_last_line).x_m > 0.0, LineFrame::kMap, config.line, config.moves)) {
+          visit.reason = "the line along the side timed out";
+        }
+      } else {
+        forwards = relative_pose(truck.estimate(), stand.pose).x_m > 0.0;
+      }
+      if (visit.reason.empty()) {
+        visit.arrived = follow_line(truck, stand.pose, forwards, LineFrame::kMap, config.line, config.moves);
+        if (!visit.arrived) visit.reason = "the line to the stand timed out";
+      }
+      const Pose2 error = relative_pose(stand.pose, truck.truth());
+      visit.along_m = error.x_m;
+      visit.lateral_m = error.y_m;
+      visit.heading_rad = wrap_angle(error.theta_rad);
+      std::vector<Eigen::Vector2d> its_goods;
+      for (const int g : stand.goods) its_goods.push_back(goods[static_cast<std::size_t>(g)]);
+      visit.reachable = static_cast<int>(skills::covered_goods(truck.truth(), its_goods, reach, 0.0).size());
+      if (progress) {
+        progress(fmt::format("trial {} (seed {}), stand {} of {} (side {}, {}): {}; {:.1f} cm ahead, {:.1f} cm left, {:.2f} deg; {} of its {} "
+                             "goods in reach",
+                             t, trial.seed, trial.visits.size() + 1, plan.stands.size(), stand.side, visit.planned ? "planned" : "along the side",
+                             visit.arrived ? "arrived" : visit.reason, 100.0 * visit.along_m, 100.0 * visit.lateral_m, kDeg * visit.heading_rad,
+                             visit.reachable, visit.goods));
+      }
+      trial.visits.push_back(std::move(visit));
+      last = &stand;
+      if (!trial.visits.back().arrived) break;
+    }
+    (void)world.truck().command({});
+    trial.duration_s = truck.time_s() - began;
+    if (progress && plan.stands.empty()) progress(fmt::format("trial {} (seed {}): no stand reaches any of its {} goods", t, trial.seed, trial.goods));
+    result.trials.push_back(std::move(trial));
+  }
+  return result;
+}
+
+}  // namespace apple::eval
