@@ -23,12 +23,8 @@
 #include "apple/core/atomic_file.hpp"
 #include "apple/core/log.hpp"
 #include "apple/core/statistics.hpp"
-#include "apple/eval/mapping_drive.hpp"
-#include "apple/eval/plan_queries.hpp"
 #include "apple/eval/tracking_drive.hpp"
 #include "apple/plot/line_plot.hpp"
-#include "apple/sim/warehouse.hpp"
-#include "apple/sim/world.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"
 #include "hall_commands.hpp"
@@ -169,21 +165,14 @@ int run_drive(const DriveOptions& options) {
     log->error("eval drive: cannot create the output folder '{}': {}", out.string(), error);
     return kExitUsage;
   }
-  const sim::Scenario hall = eval::generated_hall(base, options.seed, size);
-  log->info("eval drive: hall of {:.0f} x {:.0f} m (seed {}), mapping it along its survey route", size.x(), size.y(), options.seed);
-  sim::World mapping_world(hall);
-  eval::MappingDriveConfig mapping;
-  mapping.mapper = eval::mapper_config_for(hall);
-  nav::NdtMapper mapper(mapping.mapper, hall.truck);
-  const eval::MappingDriveResult mapped = eval::run_mapping_drive(mapping_world, sim::survey_route(hall), mapper, mapping);
-  log->info("  mapped: {:.0f} m, {} scans, mapping RMSE {:.1f} cm", mapped.distance_m, mapped.samples.size(),
-            100.0 * eval::trajectory_error(mapped.samples).position_rmse_m);
+  const MappedHall mapped = map_generated_hall(base, options.seed, size, "eval drive", *log);
+  const sim::Scenario& hall = mapped.hall;
 
   eval::TrackingDriveConfig config;
   config.routes = options.routes;
   config.obstacle_route = options.obstacle_route;
   const eval::TrackingDriveResult result =
-      eval::run_tracking_drive(hall, mapper.map(), config, options.seed, [&](const std::string& line) { log->info("  {}", line); });
+      eval::run_tracking_drive(hall, mapped.mapper->map(), config, options.seed, [&](const std::string& line) { log->info("  {}", line); });
   nlohmann::json summary = figures(result);
   summary["seed"] = options.seed;
   summary["hall_size_m"] = {size.x(), size.y()};

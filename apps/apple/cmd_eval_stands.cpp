@@ -20,13 +20,8 @@
 #include "apple/core/atomic_file.hpp"
 #include "apple/core/log.hpp"
 #include "apple/core/statistics.hpp"
-#include "apple/eval/mapping_drive.hpp"
-#include "apple/eval/plan_queries.hpp"
 #include "apple/eval/stand_trials.hpp"
-#include "apple/nav/ndt_mapper.hpp"
 #include "apple/plot/line_plot.hpp"
-#include "apple/sim/warehouse.hpp"
-#include "apple/sim/world.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"
 #include "hall_commands.hpp"
@@ -141,17 +136,11 @@ int run_stands(const StandOptions& options) {
     log->error("eval stands: cannot create the output folder '{}': {}", out.string(), error);
     return kExitUsage;
   }
-  const sim::Scenario hall = eval::generated_hall(base, options.seed, size);
-  log->info("eval stands: hall of {:.0f} x {:.0f} m (seed {}), mapping it along its survey route", size.x(), size.y(), options.seed);
-  sim::World mapping_world(hall);
-  eval::MappingDriveConfig mapping;
-  mapping.mapper = eval::mapper_config_for(hall);
-  nav::NdtMapper mapper(mapping.mapper, hall.truck);
-  const eval::MappingDriveResult mapped = eval::run_mapping_drive(mapping_world, sim::survey_route(hall), mapper, mapping);
-  log->info("  mapped: {:.0f} m, {} scans", mapped.distance_m, mapped.samples.size());
+  const MappedHall mapped = map_generated_hall(base, options.seed, size, "eval stands", *log);
+  const sim::Scenario& hall = mapped.hall;
 
   const eval::StandTrialConfig config;
-  const eval::StandTrialsResult result = eval::run_stand_trials(hall, mapper.map(), config, options.trials, options.seed,
+  const eval::StandTrialsResult result = eval::run_stand_trials(hall, mapped.mapper->map(), config, options.trials, options.seed,
                                                                 [&](const std::string& line) { log->info("  {}", line); });
   nlohmann::json summary = figures(result);
   summary["seed"] = options.seed;

@@ -10,6 +10,10 @@
 #include <utility>
 
 #include "apple/core/data_root.hpp"
+#include "apple/eval/mapping_drive.hpp"
+#include "apple/eval/plan_queries.hpp"
+#include "apple/sim/warehouse.hpp"
+#include "apple/sim/world.hpp"
 
 namespace apple::cli {
 
@@ -36,6 +40,20 @@ bool create_output_folder(const std::filesystem::path& out, std::string& error) 
   if (!code && std::filesystem::is_directory(out)) return true;
   error = code ? code.message() : "not a folder";
   return false;
+}
+
+MappedHall map_generated_hall(const sim::Scenario& base, std::uint64_t seed, const Eigen::Vector2d& size, std::string_view command,
+                              Log& log) {
+  MappedHall mapped{.hall = eval::generated_hall(base, seed, size), .mapper = nullptr};
+  log.info("{}: hall of {:.0f} x {:.0f} m (seed {}), mapping it along its survey route", command, size.x(), size.y(), seed);
+  sim::World world(mapped.hall);
+  eval::MappingDriveConfig mapping;
+  mapping.mapper = eval::mapper_config_for(mapped.hall);
+  mapped.mapper = std::make_unique<nav::NdtMapper>(mapping.mapper, mapped.hall.truck);
+  const eval::MappingDriveResult drive = eval::run_mapping_drive(world, sim::survey_route(mapped.hall), *mapped.mapper, mapping);
+  log.info("  mapped: {:.0f} m, {} scans, mapping RMSE {:.1f} cm", drive.distance_m, drive.samples.size(),
+           100.0 * eval::trajectory_error(drive.samples).position_rmse_m);
+  return mapped;
 }
 
 plot::Series hall_outline(const sim::Scenario& s) {

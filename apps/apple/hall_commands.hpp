@@ -1,12 +1,18 @@
 #pragma once
-// What the evaluations in generated halls (`apple eval plan`, `apple eval drive`) share: the
-// scenario they start from, the hall size option, the output folder, and the hall from above.
+// What the evaluations in generated halls (`apple eval plan`, `drive`, `dock`, `stands`) share: the
+// scenario they start from, the hall size option, the output folder, the mapped hall, and the hall
+// from above.
 
+#include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
+#include <string_view>
 
 #include <Eigen/Core>
 
+#include "apple/core/log.hpp"
+#include "apple/nav/ndt_mapper.hpp"
 #include "apple/plot/line_plot.hpp"
 #include "apple/sim/scenario.hpp"
 
@@ -23,6 +29,16 @@ namespace apple::cli {
 /// Creates `out` (and its parents); false, with `error` saying why, when it cannot be made a
 /// folder: an unwritable output is bad input, to be found before the work.
 [[nodiscard]] bool create_output_folder(const std::filesystem::path& out, std::string& error);
+
+/// A generated hall and the map its mapping drive made of it.
+struct MappedHall {
+  sim::Scenario hall;
+  std::unique_ptr<nav::NdtMapper> mapper;  // mapper->map() is the map, in the hall's frame
+};
+/// `base`'s warehouse generated with `seed` at `size`, and mapped along its survey route (the
+/// drive, dock and stand evaluations' first step); logs it as `command` ("eval dock").
+[[nodiscard]] MappedHall map_generated_hall(const sim::Scenario& base, std::uint64_t seed, const Eigen::Vector2d& size, std::string_view command,
+                                            Log& log);
 
 /// Outlines of the hall's walls, racks, columns and floor pallets as one series of closed
 /// polylines (hall frame, m).

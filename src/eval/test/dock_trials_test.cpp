@@ -9,34 +9,17 @@
 
 #include <cmath>
 #include <cstdio>
-#include <memory>
 #include <numbers>
 
 #include "apple/core/pose2.hpp"
-#include "apple/eval/mapping_drive.hpp"
-#include "apple/nav/ndt_mapper.hpp"
-#include "apple/sim/warehouse.hpp"
-#include "apple/sim/world.hpp"
 #include "small_warehouse.hpp"
 
 namespace apple::eval {
 namespace {
 
 // The hall and its map, made once for the tests.
-struct MappedHall {
-  sim::Scenario hall = small_warehouse(4);
-  std::unique_ptr<nav::NdtMapper> mapper;
-  MappedHall() {
-    sim::World mapping_world(hall);
-    MappingDriveConfig mapping;
-    mapping.mapper = mapper_config_for(hall);
-    mapper = std::make_unique<nav::NdtMapper>(mapping.mapper, hall.truck);
-    (void)run_mapping_drive(mapping_world, sim::survey_route(hall), *mapper, mapping);
-  }
-  [[nodiscard]] const nav::NdtMap& map() const { return mapper->map(); }
-};
-const MappedHall& mapped_hall() {
-  static const MappedHall mapped;
+const MappedSmallWarehouse& mapped_hall() {
+  static const MappedSmallWarehouse mapped(4);
   return mapped;
 }
 

@@ -10,25 +10,16 @@
 #include <cstdio>
 #include <numbers>
 
-#include "apple/eval/mapping_drive.hpp"
-#include "apple/nav/ndt_mapper.hpp"
-#include "apple/sim/warehouse.hpp"
-#include "apple/sim/world.hpp"
 #include "small_warehouse.hpp"
 
 namespace apple::eval {
 namespace {
 
 TEST(StandTrials, TheTruckStopsAtEveryStandWithItsGoodsInReach) {
-  const sim::Scenario hall = small_warehouse(4);
-  sim::World mapping_world(hall);
-  MappingDriveConfig mapping;
-  mapping.mapper = mapper_config_for(hall);
-  nav::NdtMapper mapper(mapping.mapper, hall.truck);
-  (void)run_mapping_drive(mapping_world, sim::survey_route(hall), mapper, mapping);
+  const MappedSmallWarehouse mapped(4);
 
   const StandTrialsResult result =
-      run_stand_trials(hall, mapper.map(), StandTrialConfig{}, 2, 5, [](const std::string& line) { std::printf("%s\n", line.c_str()); });
+      run_stand_trials(mapped.hall, mapped.map(), StandTrialConfig{}, 2, 5, [](const std::string& line) { std::printf("%s\n", line.c_str()); });
   ASSERT_EQ(result.trials.size(), 2U);
   int stands = 0;
   for (const StandTrial& trial : result.trials) {

@@ -11,21 +11,14 @@
 #include <cmath>
 #include <numbers>
 
-#include "apple/eval/mapping_drive.hpp"
-#include "apple/sim/warehouse.hpp"
-#include "apple/sim/world.hpp"
 #include "small_warehouse.hpp"
 
 namespace apple::eval {
 namespace {
 
 TEST(TrackingDrive, RoutesArriveRoundABlockedPathAndTheTruthStaysOnThePath) {
-  const sim::Scenario hall = small_warehouse(4);
-  sim::World mapping_world(hall);
-  MappingDriveConfig mapping;
-  mapping.mapper = mapper_config_for(hall);
-  nav::NdtMapper mapper(mapping.mapper, hall.truck);
-  (void)run_mapping_drive(mapping_world, sim::survey_route(hall), mapper, mapping);
+  const MappedSmallWarehouse mapped(4);
+  const sim::Scenario& hall = mapped.hall;
 
   TrackingDriveConfig config;
   config.routes = 2;
@@ -34,7 +27,7 @@ TEST(TrackingDrive, RoutesArriveRoundABlockedPathAndTheTruthStaysOnThePath) {
   // The first route is blocked on the way: a pallet put down 5 m ahead of the truck.
   config.obstacle_route = 0;
   config.obstacle_after_m = 1.5;
-  const TrackingDriveResult result = run_tracking_drive(hall, mapper.map(), config, 4);
+  const TrackingDriveResult result = run_tracking_drive(hall, mapped.map(), config, 4);
   ASSERT_EQ(result.routes.size(), 2U);
   EXPECT_TRUE(result.routes[0].obstacle_placed);
   EXPECT_GE(result.routes[0].replans, 1) << "stopped for the pallet and planned round it";
