@@ -105,11 +105,6 @@ nlohmann::json figures(const eval::DockTrialsResult& r) {
           {"insertion_start_off_axis_cm", stats(approach_cm)}};
 }
 
-void append(plot::Series& series, double x, double y) {
-  series.x.push_back(x);
-  series.y.push_back(y);
-}
-void gap(plot::Series& series) { append(series, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()); }
 
 // The insertion's lateral errors over the distance still to go, of the ticks with less than
 // `within_m` to go.

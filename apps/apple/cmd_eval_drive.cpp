@@ -108,11 +108,6 @@ nlohmann::json figures(const eval::TrackingDriveResult& r) {
                             {"rebuilt_median", percentile(rebuilt_ms, 0.5)}, {"rebuilt_p99", percentile(rebuilt_ms, 0.99)}}}};
 }
 
-void append(plot::Series& series, double x, double y) {
-  series.x.push_back(x);
-  series.y.push_back(y);
-}
-void gap(plot::Series& series) { append(series, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()); }
 
 void write_pictures(const std::filesystem::path& out, const sim::Scenario& hall, const eval::TrackingDriveResult& r, std::uint64_t seed) {
   plot::Series lattice{.name = "planned (lattice)"};

@@ -87,11 +87,6 @@ nlohmann::json figures(const eval::StandTrialsResult& r) {
           {"duration_s", stats(duration_s)}};
 }
 
-void append(plot::Series& series, double x, double y) {
-  series.x.push_back(x);
-  series.y.push_back(y);
-}
-void gap(plot::Series& series) { append(series, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()); }
 
 // A closed rectangle (centre pose, half extents) into `series`.
 void rectangle(plot::Series& series, const Pose2& pose, double half_x, double half_y, double offset_x = 0.0) {

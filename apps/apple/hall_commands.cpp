@@ -56,6 +56,13 @@ MappedHall map_generated_hall(const sim::Scenario& base, std::uint64_t seed, con
   return mapped;
 }
 
+void append(plot::Series& series, double x, double y) {
+  series.x.push_back(x);
+  series.y.push_back(y);
+}
+
+void gap(plot::Series& series) { append(series, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()); }
+
 plot::Series hall_outline(const sim::Scenario& s) {
   plot::Series out{.name = "walls, racks, columns, pallets"};
   auto rectangle = [&](double cx, double cy, double hx, double hy, double theta) {

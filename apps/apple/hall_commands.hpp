@@ -40,6 +40,10 @@ struct MappedHall {
 [[nodiscard]] MappedHall map_generated_hall(const sim::Scenario& base, std::uint64_t seed, const Eigen::Vector2d& size, std::string_view command,
                                             Log& log);
 
+/// A point appended to a plot's series, and a break in its line.
+void append(plot::Series& series, double x, double y);
+void gap(plot::Series& series);
+
 /// Outlines of the hall's walls, racks, columns and floor pallets as one series of closed
 /// polylines (hall frame, m).
 [[nodiscard]] plot::Series hall_outline(const sim::Scenario& scenario);
