@@ -58,11 +58,12 @@ class DockTrialRunner::Impl {
   // the half pallet's short side, the camera failed).
   std::optional<Pose2> measure(sim::World& world, double fork_height_m);
   // Whether the line follower can take the truck at `pose` onto the docking line of `approach`
-  // from here: near the line, and not past the approach pose.
+  // from here: near the line, and not much past the approach pose (a lattice path's end, snapped
+  // to the lattice, can lie 0.1-0.2 m beyond it).
   [[nodiscard]] bool in_capture(const Pose2& pose, const Pose2& approach) const {
     const Pose2 error = relative_pose(approach, pose);
     return std::abs(error.y_m) <= config_.capture_lateral_m && std::abs(wrap_angle(error.theta_rad)) <= config_.capture_heading_rad &&
-           error.x_m >= -0.05;
+           error.x_m >= -config_.capture_behind_m;
   }
 
   const sim::Scenario& hall_;
@@ -200,8 +201,8 @@ DockTrial DockTrialRunner::Impl::run(const Pose2& pallet, const Pose2& start, in
   trial.attempts = std::min(trial.attempts, config_.attempts);
   trial.insertion_s = localized.time_s() - inserting_since;
   if (c.status == nav::DockStatus::kMisaligned) {
-    return fail(DockOutcome::kMisaligned, fmt::format("the fork tips would have missed the pockets by {:.1f} cm in {} attempts",
-                                                      100.0 * (std::abs(c.tip_offset_m) - geometry_.pocket_clearance_m), config_.attempts));
+    return fail(DockOutcome::kMisaligned, fmt::format("the fork tips were {:.1f} cm off the pockets' centres (clearance {:.1f} cm) in {} attempts",
+                                                      100.0 * std::abs(c.tip_offset_m), 100.0 * geometry_.pocket_clearance_m, config_.attempts));
   }
   if (c.status != nav::DockStatus::kDocked) {
     return fail(DockOutcome::kTimeout, fmt::format("the insertion ended {} after {:.0f} s", nav::to_string(c.status), trial.insertion_s));
