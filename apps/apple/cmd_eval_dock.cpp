@@ -32,13 +32,8 @@ namespace apple::cli {
 namespace {
 
 struct DockOptions {
-  std::string scenario;  // empty: scenarios/warehouse.yaml under the data root
-  std::string root;
-  std::string size;      // "WxH" m; empty: the scenario's hall
-  std::uint64_t seed = 1;
+  MappedHallOptions hall{.out = "dock_out"};
   int trials = 100;
-  std::string out = "dock_out";
-  bool json = false;
 };
 
 constexpr double kDeg = 180.0 / std::numbers::pi;
@@ -169,21 +164,17 @@ std::string trials_csv(const eval::DockTrialsResult& r) {
 
 int run_dock(const DockOptions& options) {
   auto log = make_console_log();
-  const sim::Scenario base = load_base_scenario(options.scenario, options.root);
-  const Eigen::Vector2d size = options.size.empty() ? base.hall_size_m : parse_hall_size(options.size, 200.0);
-  const std::filesystem::path out(options.out);
-  if (std::string error; !create_output_folder(out, error)) {
-    log->error("eval dock: cannot create the output folder '{}': {}", out.string(), error);
-    return kExitUsage;
-  }
-  const MappedHall mapped = map_generated_hall(base, options.seed, size, "eval dock", *log);
-  const sim::Scenario& hall = mapped.hall;
+  const std::optional<MappedHall> mapped = open_mapped_hall(options.hall, "eval dock", *log);
+  if (!mapped) return kExitUsage;
+  const sim::Scenario& hall = mapped->hall;
+  const Eigen::Vector2d size = mapped->size_m;
+  const std::filesystem::path out(options.hall.out);
 
   const eval::DockTrialConfig config;
-  const eval::DockTrialsResult result = eval::run_dock_trials(hall, mapped.mapper->map(), config, options.trials, options.seed,
+  const eval::DockTrialsResult result = eval::run_dock_trials(hall, mapped->mapper->map(), config, options.trials, options.hall.seed,
                                                               [&](const std::string& line) { log->info("  {}", line); });
   nlohmann::json summary = figures(result);
-  summary["seed"] = options.seed;
+  summary["seed"] = options.hall.seed;
   summary["hall_size_m"] = {size.x(), size.y()};
   summary["insertion_speed_m_s"] = config.docking.line.speed_m_s;
   summary["approach_gap_m"] = config.docking.approach_gap_m;
@@ -197,7 +188,7 @@ int run_dock(const DockOptions& options) {
   }
   write_file_atomically(out / "insertion.csv", csv);
   write_pictures(out, result, hall.catalog.truck.fork_length_m - config.docking.backrest_gap_m);
-  if (options.json) {
+  if (options.hall.json) {
     fmt::print("{}\n", summary.dump(2));
   } else {
     log->info("eval dock: {} of {} trials docked within 2 cm and 1 deg, fully in, nothing pushed ({} within 1 cm and 0.5 deg); lateral "
@@ -215,13 +206,8 @@ int run_dock(const DockOptions& options) {
 void add_eval_dock_command(CLI::App& eval, int& exit_code) {
   auto options = std::make_shared<DockOptions>();
   auto* cmd = eval.add_subcommand("dock", "Seeded pallet docking trials in a mapped, generated hall: find, approach, insert, lift, lower, drive out");
-  cmd->add_option("--scenario", options->scenario, "Scenario YAML the hall starts from (default: scenarios/warehouse.yaml)")->check(CLI::ExistingFile);
-  cmd->add_option("--size", options->size, "Hall size WxH in m (default: the scenario's), e.g. 30x20");
-  cmd->add_option("--seed", options->seed, "Seed of the hall, and of the first trial (trial k: seed + k)");
+  add_mapped_hall_options(*cmd, options->hall, "Seed of the hall, and of the first trial (trial k: seed + k)");
   cmd->add_option("--trials", options->trials, "Trials, each with its own pallet offset and start")->check(CLI::Range(1, 10000));
-  cmd->add_option("--out", options->out, "Output folder (created)");
-  cmd->add_option("--root", options->root, "Folder that holds models/ and scenarios/")->check(CLI::ExistingDirectory);
-  cmd->add_flag("--json", options->json, "Print one JSON object instead of text");
   cmd->callback([options, &exit_code] { exit_code = run_dock(*options); });
 }
 

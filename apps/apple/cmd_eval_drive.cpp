@@ -33,14 +33,9 @@ namespace apple::cli {
 namespace {
 
 struct DriveOptions {
-  std::string scenario;  // empty: scenarios/warehouse.yaml under the data root
-  std::string root;
-  std::string size;      // "WxH" m; empty: the scenario's hall
-  std::uint64_t seed = 1;
+  MappedHallOptions hall{.out = "drive_out"};
   int routes = 5;
   int obstacle_route = 1;
-  std::string out = "drive_out";
-  bool json = false;
 };
 
 // Ticks count as "at normal speed" when the profile asks for at least this (the goals are
@@ -153,23 +148,19 @@ void write_pictures(const std::filesystem::path& out, const sim::Scenario& hall,
 
 int run_drive(const DriveOptions& options) {
   auto log = make_console_log();
-  const sim::Scenario base = load_base_scenario(options.scenario, options.root);
-  const Eigen::Vector2d size = options.size.empty() ? base.hall_size_m : parse_hall_size(options.size, 200.0);
-  const std::filesystem::path out(options.out);
-  if (std::string error; !create_output_folder(out, error)) {
-    log->error("eval drive: cannot create the output folder '{}': {}", out.string(), error);
-    return kExitUsage;
-  }
-  const MappedHall mapped = map_generated_hall(base, options.seed, size, "eval drive", *log);
-  const sim::Scenario& hall = mapped.hall;
+  const std::optional<MappedHall> mapped = open_mapped_hall(options.hall, "eval drive", *log);
+  if (!mapped) return kExitUsage;
+  const sim::Scenario& hall = mapped->hall;
+  const Eigen::Vector2d size = mapped->size_m;
+  const std::filesystem::path out(options.hall.out);
 
   eval::TrackingDriveConfig config;
   config.routes = options.routes;
   config.obstacle_route = options.obstacle_route;
   const eval::TrackingDriveResult result =
-      eval::run_tracking_drive(hall, mapped.mapper->map(), config, options.seed, [&](const std::string& line) { log->info("  {}", line); });
+      eval::run_tracking_drive(hall, mapped->mapper->map(), config, options.hall.seed, [&](const std::string& line) { log->info("  {}", line); });
   nlohmann::json summary = figures(result);
-  summary["seed"] = options.seed;
+  summary["seed"] = options.hall.seed;
   summary["hall_size_m"] = {size.x(), size.y()};
   summary["control_rate_hz"] = 1.0 / config.control_period_s;
   summary["horizon_s"] = config.mpc.steps * config.mpc.step_s;
@@ -201,8 +192,8 @@ int run_drive(const DriveOptions& options) {
                        t.heading_rad, t.reference_speed_m_s, t.speed_m_s, t.solve_ms, t.cold_solve_ms, t.iterations, t.steering_in_place ? 1 : 0);
   }
   write_file_atomically(out / "samples.csv", csv);
-  write_pictures(out, hall, result, options.seed);
-  if (options.json) {
+  write_pictures(out, hall, result, options.hall.seed);
+  if (options.hall.json) {
     fmt::print("{}\n", summary.dump(2));
   } else {
     const nlohmann::json& solve = summary["mpc_solve_ms"];
@@ -225,16 +216,11 @@ int run_drive(const DriveOptions& options) {
 void add_eval_drive_command(CLI::App& eval, int& exit_code) {
   auto options = std::make_shared<DriveOptions>();
   auto* cmd = eval.add_subcommand("drive", "Plan, smooth and track seeded routes in a mapped, generated hall, localized by NDT-MCL");
-  cmd->add_option("--scenario", options->scenario, "Scenario YAML the hall starts from (default: scenarios/warehouse.yaml)")->check(CLI::ExistingFile);
-  cmd->add_option("--size", options->size, "Hall size WxH in m (default: the scenario's), e.g. 30x20");
-  cmd->add_option("--seed", options->seed, "Seed of the hall, the routes and the localization");
+  add_mapped_hall_options(*cmd, options->hall, "Seed of the hall, the routes and the localization");
   cmd->add_option("--routes", options->routes, "Routes driven one after the other")->check(CLI::Range(1, 1000));
   cmd->add_option("--obstacle-route", options->obstacle_route,
                   "On this route (0-based; -1: none) a pallet is put down on the path ahead: the truck stops, replans and drives on")
       ->check(CLI::Range(-1, 1000));
-  cmd->add_option("--out", options->out, "Output folder (created)");
-  cmd->add_option("--root", options->root, "Folder that holds models/ and scenarios/")->check(CLI::ExistingDirectory);
-  cmd->add_flag("--json", options->json, "Print one JSON object instead of text");
   cmd->callback([options, &exit_code] { exit_code = run_drive(*options); });
 }
 

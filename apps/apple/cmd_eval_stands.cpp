@@ -30,13 +30,8 @@ namespace apple::cli {
 namespace {
 
 struct StandOptions {
-  std::string scenario;  // empty: scenarios/warehouse.yaml under the data root
-  std::string root;
-  std::string size;      // "WxH" m; empty: the scenario's hall
-  std::uint64_t seed = 1;
+  MappedHallOptions hall{.out = "stands_out"};
   int trials = 20;
-  std::string out = "stands_out";
-  bool json = false;
 };
 
 constexpr double kDeg = 180.0 / std::numbers::pi;
@@ -124,21 +119,17 @@ void write_picture(const std::filesystem::path& out, const sim::Scenario& hall, 
 
 int run_stands(const StandOptions& options) {
   auto log = make_console_log();
-  const sim::Scenario base = load_base_scenario(options.scenario, options.root);
-  const Eigen::Vector2d size = options.size.empty() ? base.hall_size_m : parse_hall_size(options.size, 200.0);
-  const std::filesystem::path out(options.out);
-  if (std::string error; !create_output_folder(out, error)) {
-    log->error("eval stands: cannot create the output folder '{}': {}", out.string(), error);
-    return kExitUsage;
-  }
-  const MappedHall mapped = map_generated_hall(base, options.seed, size, "eval stands", *log);
-  const sim::Scenario& hall = mapped.hall;
+  const std::optional<MappedHall> mapped = open_mapped_hall(options.hall, "eval stands", *log);
+  if (!mapped) return kExitUsage;
+  const sim::Scenario& hall = mapped->hall;
+  const Eigen::Vector2d size = mapped->size_m;
+  const std::filesystem::path out(options.hall.out);
 
   const eval::StandTrialConfig config;
-  const eval::StandTrialsResult result = eval::run_stand_trials(hall, mapped.mapper->map(), config, options.trials, options.seed,
+  const eval::StandTrialsResult result = eval::run_stand_trials(hall, mapped->mapper->map(), config, options.trials, options.hall.seed,
                                                                 [&](const std::string& line) { log->info("  {}", line); });
   nlohmann::json summary = figures(result);
-  summary["seed"] = options.seed;
+  summary["seed"] = options.hall.seed;
   summary["hall_size_m"] = {size.x(), size.y()};
   summary["reach_margin_m"] = config.stands.reach_margin_m;
   write_file_atomically(out / "summary.json", summary.dump(2) + "\n");
@@ -153,7 +144,7 @@ int run_stands(const StandOptions& options) {
   }
   write_file_atomically(out / "visits.csv", csv);
   if (!result.trials.empty()) write_picture(out, hall, result.trials.front());
-  if (options.json) {
+  if (options.hall.json) {
     fmt::print("{}\n", summary.dump(2));
   } else {
     log->info("eval stands: {} of {} trials complete; {} stands for {} goods ({} no stand reaches); {} of {} stands within 2 cm and 1 deg "
@@ -173,13 +164,8 @@ int run_stands(const StandOptions& options) {
 void add_eval_stands_command(CLI::App& eval, int& exit_code) {
   auto options = std::make_shared<StandOptions>();
   auto* cmd = eval.add_subcommand("stands", "Seeded storage pallets: choose the stands that cover their goods and drive to each, localized");
-  cmd->add_option("--scenario", options->scenario, "Scenario YAML the hall starts from (default: scenarios/warehouse.yaml)")->check(CLI::ExistingFile);
-  cmd->add_option("--size", options->size, "Hall size WxH in m (default: the scenario's), e.g. 30x20");
-  cmd->add_option("--seed", options->seed, "Seed of the hall, and of the first trial (trial k: seed + k)");
+  add_mapped_hall_options(*cmd, options->hall, "Seed of the hall, and of the first trial (trial k: seed + k)");
   cmd->add_option("--trials", options->trials, "Trials, each with its own pallet and layout")->check(CLI::Range(1, 10000));
-  cmd->add_option("--out", options->out, "Output folder (created)");
-  cmd->add_option("--root", options->root, "Folder that holds models/ and scenarios/")->check(CLI::ExistingDirectory);
-  cmd->add_flag("--json", options->json, "Print one JSON object instead of text");
   cmd->callback([options, &exit_code] { exit_code = run_stands(*options); });
 }
 

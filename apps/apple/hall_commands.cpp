@@ -42,10 +42,24 @@ bool create_output_folder(const std::filesystem::path& out, std::string& error) 
   return false;
 }
 
-MappedHall map_generated_hall(const sim::Scenario& base, std::uint64_t seed, const Eigen::Vector2d& size, std::string_view command,
-                              Log& log) {
-  MappedHall mapped{.hall = eval::generated_hall(base, seed, size), .mapper = nullptr};
-  log.info("{}: hall of {:.0f} x {:.0f} m (seed {}), mapping it along its survey route", command, size.x(), size.y(), seed);
+void add_mapped_hall_options(CLI::App& cmd, MappedHallOptions& options, const std::string& seed_help) {
+  cmd.add_option("--scenario", options.scenario, "Scenario YAML the hall starts from (default: scenarios/warehouse.yaml)")->check(CLI::ExistingFile);
+  cmd.add_option("--size", options.size, "Hall size WxH in m (default: the scenario's), e.g. 30x20");
+  cmd.add_option("--seed", options.seed, seed_help);
+  cmd.add_option("--out", options.out, "Output folder (created)");
+  cmd.add_option("--root", options.root, "Folder that holds models/ and scenarios/")->check(CLI::ExistingDirectory);
+  cmd.add_flag("--json", options.json, "Print one JSON object instead of text");
+}
+
+std::optional<MappedHall> open_mapped_hall(const MappedHallOptions& options, std::string_view command, Log& log) {
+  const sim::Scenario base = load_base_scenario(options.scenario, options.root);
+  const Eigen::Vector2d size = options.size.empty() ? base.hall_size_m : parse_hall_size(options.size, 200.0);
+  if (std::string error; !create_output_folder(options.out, error)) {
+    log.error("{}: cannot create the output folder '{}': {}", command, options.out, error);
+    return std::nullopt;
+  }
+  MappedHall mapped{.hall = eval::generated_hall(base, options.seed, size), .size_m = size, .mapper = nullptr};
+  log.info("{}: hall of {:.0f} x {:.0f} m (seed {}), mapping it along its survey route", command, size.x(), size.y(), options.seed);
   sim::World world(mapped.hall);
   eval::MappingDriveConfig mapping;
   mapping.mapper = eval::mapper_config_for(mapped.hall);

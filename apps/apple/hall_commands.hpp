@@ -6,9 +6,11 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 
+#include <CLI/CLI.hpp>
 #include <Eigen/Core>
 
 #include "apple/core/log.hpp"
@@ -33,12 +35,26 @@ namespace apple::cli {
 /// A generated hall and the map its mapping drive made of it.
 struct MappedHall {
   sim::Scenario hall;
+  Eigen::Vector2d size_m = Eigen::Vector2d::Zero();
   std::unique_ptr<nav::NdtMapper> mapper;  // mapper->map() is the map, in the hall's frame
 };
-/// `base`'s warehouse generated with `seed` at `size`, and mapped along its survey route (the
-/// drive, dock and stand evaluations' first step); logs it as `command` ("eval dock").
-[[nodiscard]] MappedHall map_generated_hall(const sim::Scenario& base, std::uint64_t seed, const Eigen::Vector2d& size, std::string_view command,
-                                            Log& log);
+
+/// The options the evaluations in a mapped hall (`apple eval drive`, `dock`, `stands`) share.
+struct MappedHallOptions {
+  std::string scenario{};  // empty: scenarios/warehouse.yaml under the data root
+  std::string root{};
+  std::string size{};      // "WxH" m; empty: the scenario's hall
+  std::uint64_t seed = 1;
+  std::string out{};       // the output folder
+  bool json = false;
+};
+/// --scenario, --size, --seed (described by `seed_help`), --out, --root and --json on `cmd`.
+void add_mapped_hall_options(CLI::App& cmd, MappedHallOptions& options, const std::string& seed_help);
+/// The hall of `options` (its scenario's warehouse generated with its seed at its size, at most
+/// 200 x 200 m), mapped along its survey route, after its output folder was made; logs it as
+/// `command` ("eval dock"). Nothing, with the reason logged, when the folder cannot be made.
+/// Throws as load_base_scenario and parse_hall_size do.
+[[nodiscard]] std::optional<MappedHall> open_mapped_hall(const MappedHallOptions& options, std::string_view command, Log& log);
 
 /// A point appended to a plot's series, and a break in its line.
 void append(plot::Series& series, double x, double y);
