@@ -130,24 +130,17 @@ DockTrial DockTrialRunner::Impl::run(const Pose2& pallet, const Pose2& start, in
   // the approach pose is planned, smoothed and driven to first.
   const Pose2 approach = nav::approach_pose(pallet_map, geometry_, config_.docking);
   // A drive that stalls, leaves its path or ends beside a lattice path's end outside the capture
-  // region is planned again from where it stopped; stopped inside the planner's clearance, it
-  // backs off first.
-  nav::TrackStatus drove = nav::TrackStatus::kNoPath;
-  for (int drives = 0; drives < config_.drives && !in_capture(localized.estimate(), approach); ++drives) {
-    PlannedDrive planned = planner_.plan(localized.estimate(), approach, localized.state().steering_rad);
-    if (planned.plan == nav::PlanStatus::kStartBlocked && back_off(localized, planner_, config_.back_off_m, config_.docking.line, config_.moves)) {
-      planned = planner_.plan(localized.estimate(), approach, localized.state().steering_rad);
-    }
-    if (planned.plan != nav::PlanStatus::kFound) {
-      return fail(DockOutcome::kNoPlan, fmt::format("no path to the approach pose: {}", nav::to_string(planned.plan)));
-    }
-    trial.planned = true;
-    trial.smoothed = planned.smooth == nav::SmoothStatus::kSmoothed;
-    drove = track_path(localized, planned.points, config_.moves);
+  // region is planned again from where it stopped.
+  const DriveResult drive = drive_to(localized, planner_, approach, [&](nav::TrackStatus) { return in_capture(localized.estimate(), approach); },
+                                     config_.docking.line, config_.moves);
+  if (drive.plan != nav::PlanStatus::kFound) {
+    return fail(DockOutcome::kNoPlan, fmt::format("no path to the approach pose: {}", nav::to_string(drive.plan)));
   }
+  trial.planned = drive.drives > 0;
+  trial.smoothed = drive.smooth == nav::SmoothStatus::kSmoothed;
   if (!in_capture(localized.estimate(), approach)) {
     return fail(DockOutcome::kDriveFailed, fmt::format("{} approach drives ended ({} the last) outside the line follower's reach of the "
-                                                       "approach pose", config_.drives, nav::to_string(drove)));
+                                                       "approach pose", config_.moves.drives, nav::to_string(drive.end)));
   }
   const Pose2 off_line = relative_pose(nav::approach_pose(pallet, geometry_, config_.docking), localized.truth());
   trial.approach_error_m = off_line.y_m;

@@ -106,23 +106,13 @@ StandTrialsResult run_stand_trials(const sim::Scenario& hall, const nav::NdtMap&
       visit.planned = last == nullptr || last->side != stand.side;
       bool forwards = true;
       if (visit.planned) {
-        // Planned again from where a drive stopped short (stalled, off its path after a sharp turn,
-        // or beside a lattice path's end); stopped inside the planner's clearance, it backs off first.
-        nav::TrackStatus end = nav::TrackStatus::kNoPath;
-        for (int drives = 0; drives < config.drives && end != nav::TrackStatus::kArrived; ++drives) {
-          PlannedDrive drive = planner.plan(truck.estimate(), entry, truck.state().steering_rad);
-          if (drive.plan == nav::PlanStatus::kStartBlocked && back_off(truck, planner, config.back_off_m, config.line, config.moves)) {
-            drive = planner.plan(truck.estimate(), entry, truck.state().steering_rad);
-          }
-          if (drive.plan != nav::PlanStatus::kFound) {
-            visit.reason = fmt::format("no path to the side: {}", nav::to_string(drive.plan));
-            break;
-          }
-          end = track_path(truck, drive.points, config.moves);
-        }
+        const DriveResult drive = drive_to(truck, planner, entry, [](nav::TrackStatus end) { return end == nav::TrackStatus::kArrived; },
+                                           config.line, config.moves);
         // Beside the end of the line's entry, the line follower takes it from there.
-        if (visit.reason.empty() && end != nav::TrackStatus::kArrived && end != nav::TrackStatus::kEndMissed) {
-          visit.reason = fmt::format("the drive to the side ended {} ({} drives)", nav::to_string(end), config.drives);
+        if (drive.plan != nav::PlanStatus::kFound) {
+          visit.reason = fmt::format("no path to the side: {}", nav::to_string(drive.plan));
+        } else if (drive.end != nav::TrackStatus::kArrived && drive.end != nav::TrackStatus::kEndMissed) {
+          visit.reason = fmt::format("the drive to the side ended {} ({} drives)", nav::to_string(drive.end), config.moves.drives);
         }
       } else if (const Pose2 to_next = relative_pose(last->pose, stand.pose); std::abs(to_next.y_m) > config.same_line_m) {
         const Pose2 on_last_line = compose(last->pose, {relative_pose(last->pose, entry).x_m, 0.0, 0.0});

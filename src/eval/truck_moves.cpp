@@ -110,4 +110,20 @@ bool back_off(LocalizedTruck& truck, const HallPlanner& planner, double distance
   return false;
 }
 
+DriveResult drive_to(LocalizedTruck& truck, HallPlanner& planner, const Pose2& goal, const std::function<bool(nav::TrackStatus)>& done,
+                     const nav::LineFollowerConfig& back_off_line, const TruckMoveConfig& config) {
+  DriveResult result;
+  for (; result.drives < config.drives && !done(result.end); ++result.drives) {
+    PlannedDrive drive = planner.plan(truck.estimate(), goal, truck.state().steering_rad);
+    if (drive.plan == nav::PlanStatus::kStartBlocked && back_off(truck, planner, config.back_off_m, back_off_line, config)) {
+      drive = planner.plan(truck.estimate(), goal, truck.state().steering_rad);
+    }
+    result.plan = drive.plan;
+    if (drive.plan != nav::PlanStatus::kFound) break;
+    result.smooth = drive.smooth;
+    result.end = track_path(truck, drive.points, config);
+  }
+  return result;
+}
+
 }  // namespace apple::eval

@@ -54,8 +54,6 @@ struct DockTrialConfig {
   double capture_heading_rad = 0.25;
   double capture_behind_m = 0.2;     // and at most this far past the approach pose (0.5 m before the tips meet the face)
   int look_frames = 5;               // frames tried before the pallet counts as not found
-  int drives = 3;                    // planned approach drives, each from where the last stopped short
-  double back_off_m = 0.5;           // straight ahead or back out of the planner's clearance before replanning
   double insert_timeout_s = 60.0;
   int attempts = 2;                  // insertions, the retries after a pocket it would have missed
   double drop_out_m = 1.6;           // driven forwards after lowering: the forks out of the pallet

@@ -33,8 +33,6 @@ struct StandTrialConfig {
   double lead_m = 2.5;              // a stand's line is entered this far before it: the line follower
                                     // leaves 5e-4 of a lateral offset as heading error after 2.5 m
                                     // (1 deg for 0.3 m after 1.5 m)
-  int drives = 3;                   // planned drives to a side, each from where the last stopped short
-  double back_off_m = 0.5;          // straight ahead or back out of the planner's clearance before replanning
   double same_line_m = 0.03;        // the next stand on a side is driven to along the last one's line when its line is this near
   double settle_s = 1.5;
   // The layout: the pallet moved (uniform) from its place in the loading zone and turned; a grid of

@@ -4,6 +4,7 @@
 // localization or the odometry), each run at the control rate until it ends. One place for the
 // loops the mission's drive skill will take over.
 
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -30,6 +31,8 @@ struct TruckMoveConfig {
   double drive_margin_s = 20.0;    // a drive is given up this long after its profile's duration,
   double stall_s = 4.0;            // or when it has not got 1 cm farther along its path in this long
   double line_timeout_s = 60.0;    // a straight line is given up after this
+  int drives = 3;                  // planned drives to one goal, each from where the last stopped short
+  double back_off_m = 0.5;         // straight ahead or back out of the planner's clearance before replanning
 };
 
 /// A path planned and smoothed for the robot's outline (robot_footprint) in the hall's grid, with
@@ -85,5 +88,19 @@ bool follow_line(LocalizedTruck& truck, const Pose2& end, bool forwards, LineFra
 /// got there.
 bool back_off(LocalizedTruck& truck, const HallPlanner& planner, double distance_m, const nav::LineFollowerConfig& line,
               const TruckMoveConfig& config);
+
+/// How drive_to ended.
+struct DriveResult {
+  nav::PlanStatus plan = nav::PlanStatus::kFound;  // of the last plan; not kFound: no path from where it stood
+  nav::TrackStatus end = nav::TrackStatus::kNoPath;  // of the last drive (kNoPath: none driven)
+  nav::SmoothStatus smooth = nav::SmoothStatus::kNoPath;  // of the last drive's path
+  int drives = 0;
+};
+/// Plans and tracks to `goal` until `done(last drive's status)` holds (asked before each plan,
+/// with kNoPath before the first), at most config.drives times, each from where the last stopped
+/// short (stalled, off its path after a sharp turn, beside a lattice path's end); a truck that
+/// stopped inside the planner's clearance backs off first (back_off, on `back_off_line`).
+DriveResult drive_to(LocalizedTruck& truck, HallPlanner& planner, const Pose2& goal, const std::function<bool(nav::TrackStatus)>& done,
+                     const nav::LineFollowerConfig& back_off_line, const TruckMoveConfig& config);
 
 }  // namespace apple::eval
