@@ -14,6 +14,7 @@ packages=(
   libmujoco-dev libosmesa6-dev libegl-dev libpng-dev zlib1g-dev
   libcairo2-dev fonts-dejavu-core
   coinor-libipopt-dev
+  libqhull-dev  # libmujoco-dev's CMake config names its headers; without PCL nothing else brings it
 )
 for arg in "$@"; do
   case "$arg" in
