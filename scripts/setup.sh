@@ -19,7 +19,7 @@ packages=(
 for arg in "$@"; do
   case "$arg" in
     --with-pcl) packages+=(libpcl-dev) ;;
-    --with-ompl) packages+=(libompl-dev) ;;
+    --with-ompl) packages+=(libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev) ;;  # omplConfig.cmake links these three
     *) echo "setup.sh: unknown option '$arg' (known: --with-pcl, --with-ompl)" >&2; exit 2 ;;
   esac
 done
