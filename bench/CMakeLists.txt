@@ -1,6 +1,7 @@
 # Benchmark cases, one file per benchmark, linked into `apple bench` and into apple_benchmarks.
 add_library(apple_bench STATIC bench_report.cpp benchmarks.cpp kinematics_bench.cpp detect_bench.cpp hqp_bench.cpp sim_bench.cpp
-                               warehouse_scene.cpp mission_bench.cpp nav_bench.cpp localize_bench.cpp plan_bench.cpp plan_bench_setup.cpp)
+                               warehouse_scene.cpp mission_bench.cpp nav_bench.cpp localize_bench.cpp plan_bench.cpp plan_bench_setup.cpp
+                               smooth_bench.cpp)
 target_include_directories(apple_bench PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 # The lidar cases time the sim library's internal ray caster (src/sim/ray_caster.hpp) on a scene of
 # their own as well as through sim::World.

@@ -10,6 +10,7 @@ void add_nav_cases();
 Report measure_mission(const RunOptions& options);
 Report measure_localize(const RunOptions& options);
 Report measure_plan(const RunOptions& options);
+Report measure_smooth(const RunOptions& options);
 
 std::vector<BenchmarkEntry> benchmark_table() {
   return {
@@ -27,6 +28,9 @@ std::vector<BenchmarkEntry> benchmark_table() {
       {"plan", "lattice ARA* on 10 cross-hall queries of a generated 50 x 30 m warehouse: time to the first path, share solved and "
                "path length at a 1 s budget, against OMPL 1.5's BIT*, Informed RRT* and RRT* in a Reeds-Shepp space (when built with OMPL)",
        nullptr, &measure_plan},
+      {"smooth", "the path smoother on 30 cross-hall lattice paths of the same warehouse (about 30 m): apple's interior-point solver "
+                 "against Ipopt 3.11 with MUMPS on the same problems, time per path with the share smoothed and iterations",
+       nullptr, &measure_smooth},
   };
 }
 

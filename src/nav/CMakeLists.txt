@@ -8,7 +8,7 @@ apple_add_library(nav
   SOURCES tricycle.cpp particles.cpp pure_pursuit.cpp scan_points.cpp ndt_gaussian.cpp ndt_map.cpp scan_ndt.cpp
           occupancy_grid.cpp ndt_map_io.cpp ndt_registration.cpp ndt_mapper.cpp ndt_mcl.cpp distance_transform.cpp
           likelihood_field.cpp likelihood_field_mcl.cpp footprint.cpp curvature_spiral.cpp lattice.cpp lattice_io.cpp collision_grid.cpp free_space_costs.cpp lattice_planner.cpp
-          clearance_field.cpp smoothing_problem.cpp smoothing_ipopt.cpp path_smoother.cpp timed_path.cpp mpc_tracker.cpp
+          clearance_field.cpp smoothing_problem.cpp smoothing_interior_point.cpp smoothing_ipopt.cpp path_smoother.cpp timed_path.cpp mpc_tracker.cpp
           pallet_docking.cpp
   DEPS apple::core apple::interfaces apple::hqp
   PRIVATE_DEPS apple::perception fmt::fmt nlohmann_json::nlohmann_json PkgConfig::IPOPT)
@@ -31,6 +31,7 @@ apple_add_test(nav_lattice_io_test SOURCES test/lattice_io_test.cpp DEPS apple::
 apple_add_test(nav_lattice_planner_test SOURCES test/lattice_planner_test.cpp DEPS apple::nav)
 apple_add_test(nav_collision_grid_test SOURCES test/collision_grid_test.cpp DEPS apple::nav)
 apple_add_test(nav_smoothing_problem_test SOURCES test/smoothing_problem_test.cpp DEPS apple::nav)
+apple_add_test(nav_smoothing_interior_point_test SOURCES test/smoothing_interior_point_test.cpp DEPS apple::nav)
 apple_add_test(nav_path_smoother_test SOURCES test/path_smoother_test.cpp DEPS apple::nav)
 apple_add_test(nav_clearance_field_test SOURCES test/clearance_field_test.cpp DEPS apple::nav)
 apple_add_test(nav_mpc_tracker_test SOURCES test/mpc_tracker_test.cpp DEPS apple::nav)

@@ -7,8 +7,10 @@
 #include <cmath>
 #include <optional>
 #include <stdexcept>
+#include <variant>
 
 #include "apple/nav/clearance_field.hpp"
+#include "smoothing_interior_point.hpp"
 #include "smoothing_ipopt.hpp"
 #include "smoothing_problem.hpp"
 
@@ -36,6 +38,8 @@ void validate(const SmootherConfig& c, const interfaces::TricycleGeometry& geome
   require(std::isfinite(c.curvature_rate_weight) && c.curvature_rate_weight > 0.0, "curvature_rate_weight", c.curvature_rate_weight, "> 0");
   require(std::isfinite(c.time_budget_s) && c.time_budget_s > 0.0, "time_budget_s", c.time_budget_s, "> 0");
   require(c.max_iterations >= 1, "max_iterations", c.max_iterations, ">= 1");
+  require(c.solver == SmootherSolver::kInteriorPoint || c.solver == SmootherSolver::kIpopt, "solver", static_cast<int>(c.solver),
+          "kInteriorPoint or kIpopt");
   require(std::isfinite(c.output_spacing_m) && c.output_spacing_m > 0.0, "output_spacing_m", c.output_spacing_m, "> 0");
   if (!(std::isfinite(geometry.wheelbase_m) && geometry.wheelbase_m > 0.0)) {
     throw std::invalid_argument(fmt::format("PathSmoother: wheelbase {} m is not > 0", geometry.wheelbase_m));
@@ -123,7 +127,13 @@ struct PathSmoother::Impl {
   Impl(const CollisionGrid& g, const Footprint& f, const interfaces::TricycleGeometry& geo, const interfaces::TricycleLimits& lim,
        const SmootherConfig& c)
       : grid(&g), footprint(f), geometry(geo), limits(lim), config(c), circles(covering_circles(f, c.max_disc_bulge_m)), field(g),
-        solver(c.max_iterations, kTolerance) {}
+        solver(make_solver(c)) {}
+
+  using Solver = std::variant<detail::InteriorPointSmoothingSolver, detail::IpoptSmoothingSolver>;
+  static Solver make_solver(const SmootherConfig& c) {
+    if (c.solver == SmootherSolver::kIpopt) return Solver(std::in_place_type<detail::IpoptSmoothingSolver>, c.max_iterations, kTolerance);
+    return Solver(std::in_place_type<detail::InteriorPointSmoothingSolver>, c.max_iterations, kTolerance);
+  }
 
   const CollisionGrid* grid;
   Footprint footprint;
@@ -132,7 +142,7 @@ struct PathSmoother::Impl {
   SmootherConfig config;
   std::vector<FootprintCircle> circles;
   ClearanceField field;
-  detail::IpoptSmoothingSolver solver;
+  Solver solver;
 
   // The optimised nodes as points along the arcs between them, at most output_spacing_m apart.
   [[nodiscard]] std::vector<PathPoint> points_of(const detail::SmoothingProblem& problem, const std::vector<double>& x) const {
@@ -210,7 +220,8 @@ SmoothedPath PathSmoother::smooth(std::span<const PathPoint> path, const Pose2& 
       {.max_curvature_per_m = max_curvature, .wheelbase_m = L,
        .max_steering_change_rad_per_m = impl_->limits.max_steering_rate_rad_s / config.design_speed_m_s,
        .clearance_margin_m = config.clearance_margin_m, .clearance_horizon_m = config.clearance_horizon_m});
-  const detail::SmoothingSolve solve = impl_->solver.solve(problem, began + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config.time_budget_s)));
+  const Clock::time_point deadline = began + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config.time_budget_s));
+  const detail::SmoothingSolve solve = std::visit([&](auto& solver) { return solver.solve(problem, deadline); }, impl_->solver);
   result.iterations = solve.iterations;
   result.solver_message = solve.message;
   auto fall_back = [&](SmoothStatus status) {

@@ -5,20 +5,10 @@
 
 #include <chrono>
 #include <memory>
-#include <string>
-#include <vector>
 
 #include "smoothing_problem.hpp"
 
 namespace apple::nav::detail {
-
-struct SmoothingSolve {
-  enum class Outcome : std::uint8_t { kSolved, kBudgetSpent, kFailed };
-  Outcome outcome = Outcome::kFailed;
-  std::vector<double> x;   // the last iterate (the solution when kSolved)
-  int iterations = 0;
-  std::string message;     // Ipopt's return status
-};
 
 class IpoptSmoothingSolver {
  public:

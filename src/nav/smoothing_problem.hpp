@@ -25,7 +25,9 @@
 
 #include <Eigen/Core>
 
+#include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "apple/core/pose2.hpp"
@@ -54,6 +56,15 @@ struct SmoothingLimits {
   double min_step_m = 0.01;            // a node step never shrinks below this
   double clearance_margin_m = 0.02;    // beyond each covering circle's radius
   double clearance_horizon_m = 1.5;    // a circle farther than this from obstacles at the start gets no constraint
+};
+
+/// What a solver of a SmoothingProblem returns.
+struct SmoothingSolve {
+  enum class Outcome : std::uint8_t { kSolved, kBudgetSpent, kFailed };
+  Outcome outcome = Outcome::kFailed;
+  std::vector<double> x;   // the last iterate (the solution when kSolved)
+  int iterations = 0;
+  std::string message;     // the solver's final status, in words
 };
 
 /// The reference point's displacement over a step of `step_m` in direction `direction` (+1 or -1)

@@ -6,10 +6,11 @@
 // the start and goal poses fixed. It is shorter and steers more smoothly than the chain of
 // primitives, and it ends where the goal is, not at the lattice state nearest to it.
 //
-// The nonlinear program is solved by Ipopt (Debian's coinor-libipopt, MUMPS) with exact
-// derivatives: the problem is sparse (banded along the path) and has inequality constraints that
-// become active and inactive, which an interior-point solver handles without the active-set
-// bookkeeping of an SQP around the dense HQP solver.
+// The nonlinear program is solved with exact derivatives by an interior-point method: the problem
+// is sparse (banded along the path) and has inequality constraints that become active and
+// inactive, which an interior-point method handles without the active-set bookkeeping of an SQP
+// around the dense HQP solver. Two solvers: apple's own (the default, on Eigen's sparse LDL^T) and
+// Ipopt (Debian's coinor-libipopt, MUMPS), the same algorithm; `apple bench smooth` compares them.
 //
 // When it cannot (no feasible path near the lattice's, the time budget spent, or the result
 // overlapping a blocked cell on the exact footprint test), the result keeps the lattice path and
@@ -29,7 +30,13 @@
 
 namespace apple::nav {
 
+enum class SmootherSolver : std::uint8_t {
+  kInteriorPoint,  ///< apple's primal-dual interior-point method (src/nav/smoothing_interior_point.hpp)
+  kIpopt,          ///< Ipopt 3.11 with MUMPS
+};
+
 struct SmootherConfig {
+  SmootherSolver solver = SmootherSolver::kInteriorPoint;
   double node_spacing_m = 0.25;   // arc length between the optimisation's nodes (before it moves them)
   double design_speed_m_s = 0.5;  // the steering rate limit holds when driving the path at this speed
   double max_steering_rad = 1.2;  // as the lattice's: the rest to the truck's 1.45 is the tracker's

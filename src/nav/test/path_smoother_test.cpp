@@ -14,6 +14,7 @@
 #include <memory>
 #include <numbers>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "apple/nav/lattice_planner.hpp"
@@ -41,7 +42,10 @@ double worst_motion_error(const std::vector<PathPoint>& points, double wheelbase
   return worst;
 }
 
-TEST(PathSmoother, PlannedPathsInRandomHallsEndAtTheExactGoalWithinTheLimitsAndOffObstacles) {
+// Both solvers are held to the same properties on the same paths.
+class PathSmootherWithSolver : public ::testing::TestWithParam<SmootherSolver> {};
+
+TEST_P(PathSmootherWithSolver, PlannedPathsInRandomHallsEndAtTheExactGoalWithinTheLimitsAndOffObstacles) {
   const PrimitiveSet& set = primitive_set();
   const interfaces::TricycleGeometry geometry;
   const interfaces::TricycleLimits limits;
@@ -53,7 +57,7 @@ TEST(PathSmoother, PlannedPathsInRandomHallsEndAtTheExactGoalWithinTheLimitsAndO
     for (int fp = 0; fp < 2; ++fp) {
       LatticePlanner planner(set, grid, {.footprint = fp, .time_budget_s = 0.2}, costs());
       // No time budget to speak of: what is smoothed depends on the iterations, not on the machine.
-      PathSmoother smoother(grid, set.footprints[static_cast<std::size_t>(fp)], geometry, limits, {.time_budget_s = 60.0});
+      PathSmoother smoother(grid, set.footprints[static_cast<std::size_t>(fp)], geometry, limits, {.solver = GetParam(), .time_budget_s = 60.0});
       for (int q = 0; q < 5; ++q) {
         const Pose2 start = free_pose(rng, grid, set.footprints[static_cast<std::size_t>(fp)]);
         const Pose2 goal = free_pose(rng, grid, set.footprints[static_cast<std::size_t>(fp)]);
@@ -91,6 +95,11 @@ TEST(PathSmoother, PlannedPathsInRandomHallsEndAtTheExactGoalWithinTheLimitsAndO
   ASSERT_GE(paths, 20);
   EXPECT_GE(smoothed, paths * 9 / 10);
 }
+
+INSTANTIATE_TEST_SUITE_P(Solvers, PathSmootherWithSolver, ::testing::Values(SmootherSolver::kInteriorPoint, SmootherSolver::kIpopt),
+                         [](const ::testing::TestParamInfo<SmootherSolver>& solver) {
+                           return solver.param == SmootherSolver::kIpopt ? std::string("Ipopt") : std::string("InteriorPoint");
+                         });
 
 /// A straight corridor along x, 1.2 m wide inside, `length_m` long, with walls of 0.1 m.
 CollisionGrid corridor(double length_m) {
