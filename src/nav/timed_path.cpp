@@ -1,5 +1,7 @@
 #include "apple/nav/timed_path.hpp"
 
+#include "apple/nav/tricycle.hpp"
+
 #include <fmt/core.h>
 
 #include <Eigen/Core>
@@ -26,7 +28,8 @@ void validate(const SpeedProfileConfig& c) {
   require(std::isfinite(c.reverse_speed_m_s) && c.reverse_speed_m_s > 0.0, "reverse_speed_m_s", c.reverse_speed_m_s, "> 0");
   for (const auto& [name, value] : {std::pair{"acceleration_fraction", c.acceleration_fraction},
                                     {"steering_rate_fraction", c.steering_rate_fraction},
-                                    {"centripetal_fraction", c.centripetal_fraction}}) {
+                                    {"centripetal_fraction", c.centripetal_fraction},
+                                    {"yaw_acceleration_fraction", c.yaw_acceleration_fraction}}) {
     require(value > 0.0 && value <= 1.0, name, value, "in (0, 1]");
   }
   require(std::isfinite(c.start_speed_m_s) && c.start_speed_m_s >= 0.0, "start_speed_m_s", c.start_speed_m_s, ">= 0");
@@ -64,6 +67,7 @@ TimedPath::TimedPath(std::span<const PathPoint> path, const interfaces::Tricycle
   auto s = [&](int i) { return points_[static_cast<std::size_t>(i)].s_m; };
   auto phi = [&](int i) { return path[static_cast<std::size_t>(i)].steering_rad; };
   std::vector<double> v(path.size(), 0.0);
+  const double yaw_limit = max_yaw_acceleration_rad_s2(limits, geometry);
   for (const Segment& seg : segments_) {
     const double cruise = seg.reverse ? std::min(config.reverse_speed_m_s, limits.max_reverse_speed_m_s)
                                       : std::min(config.cruise_speed_m_s, limits.max_forward_speed_m_s);
@@ -78,18 +82,34 @@ TimedPath::TimedPath(std::span<const PathPoint> path, const interfaces::Tricycle
       const double ds = s(hi) - s(lo);
       const double steering_per_m = ds > 0.0 ? std::abs(phi(hi) - phi(lo)) / ds : 0.0;
       if (steering_per_m > 0.0) limit = std::min(limit, config.steering_rate_fraction * limits.max_steering_rate_rad_s / steering_per_m);
+      // The turn rate v tan(phi) / L changes by v^2 phi' sec^2(phi) / L as the steering turns:
+      // within its share of the yaw acceleration limit (a sharp angle makes it steep), on the
+      // steeper of the steps before and after the point.
+      double steepest_per_m = 0.0;
+      for (const auto& [a, b] : {std::pair{lo, i}, std::pair{i, hi}}) {
+        if (s(b) > s(a)) steepest_per_m = std::max(steepest_per_m, std::abs(phi(b) - phi(a)) / (s(b) - s(a)));
+      }
+      if (steepest_per_m > 0.0) {
+        const double sec2 = 1.0 + std::tan(phi(i)) * std::tan(phi(i));
+        limit = std::min(limit, std::sqrt(config.yaw_acceleration_fraction * yaw_limit * geometry.wheelbase_m / (steepest_per_m * sec2)));
+      }
       v[static_cast<std::size_t>(i)] = limit;
     }
   }
   v.front() = std::min(config.start_speed_m_s, path[1].reverse ? limits.max_reverse_speed_m_s : limits.max_forward_speed_m_s);
-  const double a = config.acceleration_fraction * limits.max_acceleration_m_s2;
+  // Speeding up and braking change the turn rate by a tan(phi) / L: at a sharp angle the
+  // acceleration is capped so that this stays within the same share of the yaw limit.
+  auto acceleration = [&](int i) {
+    const double tan_sharpest = std::max(std::abs(std::tan(phi(i))), std::abs(std::tan(phi(i + 1))));
+    return config.acceleration_fraction * std::min(limits.max_acceleration_m_s2, yaw_limit * geometry.wheelbase_m / std::max(tan_sharpest, 1e-12));
+  };
   for (int i = 1; i < n; ++i) {
     const auto k = static_cast<std::size_t>(i);
-    v[k] = std::min(v[k], std::sqrt(v[k - 1] * v[k - 1] + 2.0 * a * (s(i) - s(i - 1))));
+    v[k] = std::min(v[k], std::sqrt(v[k - 1] * v[k - 1] + 2.0 * acceleration(i - 1) * (s(i) - s(i - 1))));
   }
   for (int i = n - 2; i >= 0; --i) {
     const auto k = static_cast<std::size_t>(i);
-    v[k] = std::min(v[k], std::sqrt(v[k + 1] * v[k + 1] + 2.0 * a * (s(i + 1) - s(i))));
+    v[k] = std::min(v[k], std::sqrt(v[k + 1] * v[k + 1] + 2.0 * acceleration(i) * (s(i + 1) - s(i))));
   }
   for (int i = 0; i < n; ++i) {
     TimedPoint& p = points_[static_cast<std::size_t>(i)];

@@ -61,7 +61,31 @@ DriveCommand limit_command(const DriveCommand& current, const DriveCommand& want
   double speed = std::clamp(wanted.speed_m_s, -limits.max_reverse_speed_m_s, limits.max_forward_speed_m_s);
   speed = std::clamp(speed, -cap, cap);
   speed = std::clamp(speed, current.speed_m_s - speed_step, current.speed_m_s + speed_step);
-  return {.speed_m_s = speed, .steering_rad = steering};
+
+  // The turn rate's change: where too fast, the largest share of the way from `current` that
+  // keeps it within the limit (bisection; the share 0 always does). The box limits above hold
+  // for any share; the centripetal one, not convex, is held in the property test.
+  const double L = geometry.wheelbase_m;
+  const double yaw_step = max_yaw_acceleration_rad_s2(limits, geometry) * dt_s;
+  const double rate_now = current.speed_m_s * std::tan(current.steering_rad) / L;
+  auto rate_change = [&](double share) {
+    const double v = current.speed_m_s + share * (speed - current.speed_m_s);
+    const double phi = current.steering_rad + share * (steering - current.steering_rad);
+    return std::abs(v * std::tan(phi) / L - rate_now);
+  };
+  if (rate_change(1.0) <= yaw_step) return {.speed_m_s = speed, .steering_rad = steering};
+  double feasible = 0.0;
+  double infeasible = 1.0;
+  for (int k = 0; k < 40; ++k) {
+    const double share = 0.5 * (feasible + infeasible);
+    (rate_change(share) <= yaw_step ? feasible : infeasible) = share;
+  }
+  return {.speed_m_s = current.speed_m_s + feasible * (speed - current.speed_m_s),
+          .steering_rad = current.steering_rad + feasible * (steering - current.steering_rad)};
+}
+
+double max_yaw_acceleration_rad_s2(const TricycleLimits& limits, const TricycleGeometry& geometry) {
+  return limits.max_acceleration_m_s2 / geometry.wheelbase_m;
 }
 
 WheelOdometry::WheelOdometry(const TricycleGeometry& geometry, const Pose2& pose, double wheel_angle_rad,

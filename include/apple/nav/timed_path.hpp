@@ -24,6 +24,9 @@ struct SpeedProfileConfig {
   double acceleration_fraction = 0.5;     // of the truck's acceleration limit, for speeding up and braking
   double steering_rate_fraction = 0.7;    // of the truck's steering rate limit, leaving the tracker room to correct
   double centripetal_fraction = 0.8;      // of the truck's centripetal limit
+  double yaw_acceleration_fraction = 0.3; // of the truck's yaw acceleration limit (max_yaw_acceleration_rad_s2), for the
+                                          // turn rate's change as the steering changes along the path; speeding up
+                                          // and braking take acceleration_fraction of it
   double start_speed_m_s = 0.0;           // |speed| at the first point (0: from standstill)
 };
 

@@ -21,8 +21,18 @@ using interfaces::TricycleLimits;
 /// reach within `dt_s` without leaving them: the steering angle moves towards its goal at most at
 /// the steering rate, and not so far that braking at the acceleration limit could no longer keep
 /// the centripetal acceleration within its limit; the speed then moves towards its goal, capped by
-/// the speed and centripetal limits, at most at the acceleration limit. Throws
-/// std::invalid_argument, naming the values, for a non-finite speed or angle or a dt_s not > 0.
+/// the speed and centripetal limits, at most at the acceleration limit. Last, the turn rate
+/// v tan(phi) / L changes at most by max_yaw_acceleration_rad_s2(limits, geometry) dt_s: where it
+/// would change faster, both changes are cut by the same share (a truck at a sharp steering angle
+/// speeds up, brakes and steers more slowly). Throws std::invalid_argument, naming the values,
+/// for a non-finite speed or angle or a dt_s not > 0.
+/// The truck's limit on its yaw acceleration (rad/s^2): the tangential acceleration limit
+/// (FACTS.md) as the drive wheel's sideways acceleration, which a turn's change in rate asks of
+/// the wheel's traction: max_acceleration / wheelbase, 0.84 rad/s^2 for the CitiTruck. Faster
+/// changes (steering at 1 rad/s at a sharp angle, or braking there) need more traction than
+/// the wheel has: the simulated truck slid off its path.
+[[nodiscard]] double max_yaw_acceleration_rad_s2(const TricycleLimits& limits, const TricycleGeometry& geometry);
+
 [[nodiscard]] DriveCommand limit_command(const DriveCommand& current, const DriveCommand& wanted, double dt_s,
                                          const TricycleGeometry& geometry, const TricycleLimits& limits);
 

@@ -55,7 +55,7 @@ TEST(TimedPath, KeepsTheLimitsAndStopsAtCuspsAndTheEnd) {
       if (i == 0) continue;
       const double ds = p[i].s_m - p[i - 1].s_m;
       const double v0 = std::abs(p[i - 1].speed_m_s);
-      EXPECT_LE(std::abs(v * v - v0 * v0), 2.0 * a * ds + 1e-9) << "point " << i;
+      EXPECT_LE(std::abs(v * v - v0 * v0), 2.0 * a * ds + 1e-9) << "point " << i;  // a is the most: sharp angles take less
       EXPECT_GT(p[i].t_s, p[i - 1].t_s);
       // The steering rate while driving: the change over the step's time.
       const bool first_of_segment = p[i - 1].speed_m_s == 0.0;
@@ -64,6 +64,10 @@ TEST(TimedPath, KeepsTheLimitsAndStopsAtCuspsAndTheEnd) {
                   limits.max_steering_rate_rad_s * 1.01)
             << "point " << i;
       }
+      // The turn rate changes within the yaw acceleration limit (the profile's shares of it sum to 0.8, leaving room for the steps between points).
+      auto turn_rate = [&](std::size_t k) { return p[k].speed_m_s * std::tan(p[k].point.steering_rad) / geometry.wheelbase_m; };
+      EXPECT_LE(std::abs(turn_rate(i) - turn_rate(i - 1)) / (p[i].t_s - p[i - 1].t_s), max_yaw_acceleration_rad_s2(limits, geometry))
+          << "point " << i;
       // The reference at a point's time is that point.
       const ReferenceState r = timed.at_time(p[i].t_s);
       EXPECT_NEAR(r.pose.x_m, p[i].point.pose.x_m, 1e-9);

@@ -175,7 +175,28 @@ TEST(LimitCommand, StaysWithinEveryLimitFromAnyFeasibleState) {
     ASSERT_LE(std::abs(next.speed_m_s - current.speed_m_s), limits.max_acceleration_m_s2 * dt + kSlack);
     const double centripetal = next.speed_m_s * next.speed_m_s * std::abs(std::tan(next.steering_rad)) / geometry.wheelbase_m;
     ASSERT_LE(centripetal, limits.max_centripetal_m_s2 * (1.0 + 1e-9)) << "trial " << trial;
+    const double rate_change = (next.speed_m_s * std::tan(next.steering_rad) - current.speed_m_s * std::tan(current.steering_rad)) / geometry.wheelbase_m;
+    ASSERT_LE(std::abs(rate_change), max_yaw_acceleration_rad_s2(limits, geometry) * dt + 1e-9) << "trial " << trial;
   }
+}
+
+TEST(LimitCommand, AtASharpAngleSpeedsUpAndSteersNoFasterThanTheWheelsTractionAllows) {
+  const TricycleGeometry geometry;
+  const TricycleLimits limits;
+  const double dt = 0.002;
+  // Steered to 1.3 rad standing, then told to drive at 0.3 m/s: the turn rate v tan(phi) / L
+  // may grow at 0.84 rad/s^2, so the speed at a_max / tan(phi) = 0.28 m/s^2, not 1.
+  DriveCommand state{.speed_m_s = 0.0, .steering_rad = 1.3};
+  for (int tick = 0; tick < 100; ++tick) state = limit_command(state, {.speed_m_s = 0.3, .steering_rad = 1.3}, dt, geometry, limits);
+  EXPECT_NEAR(state.speed_m_s, 0.2 * limits.max_acceleration_m_s2 / std::tan(1.3), 1e-3);
+  // Driving at 0.4 m/s at 1.0 rad, steering on to 1.3: the rate grows by v phi' sec^2(phi) / L,
+  // so the steering turns at most at 0.84 L / (v sec^2 phi) = 0.73 rad/s, below its 1 rad/s limit.
+  state = {.speed_m_s = 0.4, .steering_rad = 1.0};
+  const DriveCommand next = limit_command(state, {.speed_m_s = 0.4, .steering_rad = 1.3}, dt, geometry, limits);
+  const double sec2 = 1.0 + std::tan(1.0) * std::tan(1.0);
+  EXPECT_NEAR((next.steering_rad - state.steering_rad) / dt, max_yaw_acceleration_rad_s2(limits, geometry) * geometry.wheelbase_m / (0.4 * sec2),
+              0.02);
+  EXPECT_LT((next.steering_rad - state.steering_rad) / dt, limits.max_steering_rate_rad_s);
 }
 
 TEST(LimitCommand, ReachesAFeasibleCommandAndPassesItUnchanged) {
