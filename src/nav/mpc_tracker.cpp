@@ -32,7 +32,7 @@ void validate(const MpcConfig& c) {
                                     {"along_scale_m", c.along_scale_m}, {"speed_scale_m_s", c.speed_scale_m_s},
                                     {"acceleration_scale_m_s2", c.acceleration_scale_m_s2},
                                     {"steering_rate_scale_rad_s", c.steering_rate_scale_rad_s}, {"max_steering_rad", c.max_steering_rad},
-                                    {"off_path_m", c.off_path_m}, {"goal_tolerance_m", c.goal_tolerance_m},
+                                    {"speed_margin_m_s", c.speed_margin_m_s}, {"off_path_m", c.off_path_m}, {"goal_tolerance_m", c.goal_tolerance_m},
                                     {"cusp_tolerance_m", c.cusp_tolerance_m}, {"stopped_m_s", c.stopped_m_s},
                                     {"steer_in_place_tolerance_rad", c.steer_in_place_tolerance_rad}}) {
     require(std::isfinite(value) && value > 0.0, name, value, "> 0");
@@ -100,6 +100,7 @@ struct MpcTracker::Impl {
   int segment = 0;
   double progress_m = 0.0;
   int steered_segment = -1;  // the last segment whose start was steered to standing
+  std::optional<Pose2> segment_entry;  // where the truck stood when the current segment began
   hqp::Stack stack;
   hqp::HqpWorkspace workspace;
   std::vector<Eigen::MatrixXd> gamma;  // (N + 1) of (5 x 2N): the states' sensitivity to the inputs
@@ -137,6 +138,7 @@ void MpcTracker::set_path(std::span<const PathPoint> path) {
   impl_->segment = 0;
   impl_->progress_m = 0.0;
   impl_->steered_segment = -1;
+  impl_->segment_entry.reset();
   impl_->workspace.reset_warm_start();
 }
 
@@ -165,19 +167,25 @@ TrackCommand MpcTracker::command(const Pose2& pose, const interfaces::DriveComma
     const double to_cusp = pts[static_cast<std::size_t>(seg.last)].s_m - m.progress_m;
     if (to_cusp > c.cusp_tolerance_m || std::abs(measured.speed_m_s) > c.stopped_m_s) break;
     ++m.segment;
+    m.segment_entry.reset();
     m.progress_m = pts[static_cast<std::size_t>(seg.last)].s_m;
     m.progress_m = std::max(m.progress_m, m.project(pose));
   }
+  if (!m.segment_entry) m.segment_entry = pose;
   const TimedPath::Segment& seg = path.segments()[static_cast<std::size_t>(m.segment)];
   const double direction = seg.reverse ? -1.0 : 1.0;
   // At the segment's first point, standing: steer to the segment's first steering angle first,
   // once per segment (re-engaged, it would fight the tracker's own corrections while it creeps
-  // off the start).
+  // off the start). "At the first point" is where the truck stood when the segment began, not
+  // the progress: a path that turns back past its start (a short forward piece, then reverse)
+  // projects the standing truck some way into the segment, and a localization update of a
+  // millimetre then ended the steering there and the truck backed off on a straight wheel.
   const TimedPoint& entry = pts[static_cast<std::size_t>(seg.first + 1)];
   if (m.steered_segment < m.segment && std::abs(measured.steering_rad - entry.point.steering_rad) <= c.steer_in_place_tolerance_rad) {
     m.steered_segment = m.segment;
   }
-  if (m.steered_segment < m.segment && m.progress_m - pts[static_cast<std::size_t>(seg.first)].s_m <= c.cusp_tolerance_m) {
+  const double from_entry_m = std::hypot(pose.x_m - m.segment_entry->x_m, pose.y_m - m.segment_entry->y_m);
+  if (m.steered_segment < m.segment && from_entry_m <= c.cusp_tolerance_m) {
     TrackCommand steer = m.stop(TrackStatus::kTracking, measured);
     steer.drive.steering_rad = entry.point.steering_rad;
     steer.steering_in_place = true;
@@ -270,9 +278,17 @@ TrackCommand MpcTracker::command(const Pose2& pose, const interfaces::DriveComma
     hard.A.row(row) = g.row(3);
     hard.lb[row] = -c.max_steering_rad - f[3];
     hard.ub[row] = c.max_steering_rad - f[3];
+    // The speed within the profile's plus the margin, in the segment's direction; where the truck
+    // is faster, what braking at the limit reaches by then.
+    const double along_speed = direction * measured.speed_m_s;
+    const double braked = m.limits.max_acceleration_m_s2 * k * dt;
+    const double fastest = std::max(std::abs(r.speed_m_s) + c.speed_margin_m_s, along_speed - braked);
+    const double against = std::max(c.speed_margin_m_s, -along_speed - braked);
+    const double lowest = std::max(v_min, direction > 0.0 ? -against : -fastest);
+    const double highest = std::min(v_max, direction > 0.0 ? fastest : against);
     hard.A.row(row + 1) = g.row(4);
-    hard.lb[row + 1] = v_min - f[4];
-    hard.ub[row + 1] = v_max - f[4];
+    hard.lb[row + 1] = lowest - f[4];
+    hard.ub[row + 1] = highest - f[4];
     // Errors against what is tolerable: e_y, e_theta, e_s, v - v_r (each row: a z = -f / scale).
     const int t = 4 * (k - 1);
     const double scales[4] = {c.lateral_scale_m, c.heading_scale_rad, c.along_scale_m, c.speed_scale_m_s};

@@ -31,6 +31,10 @@ struct MpcConfig {
   double acceleration_scale_m_s2 = 1.0;   // the inputs' deviation from the reference's
   double steering_rate_scale_rad_s = 0.5;
   double max_steering_rad = 1.4;    // hard, in the prediction (the truck's 1.45 less a margin)
+  // Hard, in the prediction: no faster than the profile by more than this, and never against the
+  // segment's direction (else the tracker turns by speeding up where its steering lags: a reverse
+  // start at 0.6 m/s instead of 0.3 left its path by 0.2 m). Never tighter than braking allows.
+  double speed_margin_m_s = 0.1;
   double off_path_m = 0.5;          // beyond this lateral error the tracker stops the truck
   double goal_tolerance_m = 0.03;   // arrived within this of the end, stopped
   double cusp_tolerance_m = 0.05;   // a cusp is passed within this, stopped

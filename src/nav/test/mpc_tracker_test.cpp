@@ -52,6 +52,9 @@ struct DriveOutcome {
   double max_abs_steering_rad = 0.0;
   double max_speed_m_s = 0.0;
   double min_speed_m_s = 0.0;
+  double most_over_profile_m_s = 0.0;  // |command| - |the profile's speed at the progress|
+  double worst_lateral_m = 0.0;        // at any speed, as the tracker sees it
+  double steering_error_when_rolling_rad = 0.0;  // from the segment's first steering, as each segment starts to roll
 };
 
 DriveOutcome drive(const std::vector<PathPoint>& path, std::uint64_t seed, const MpcConfig& config = {}) {
@@ -67,6 +70,7 @@ DriveOutcome drive(const std::vector<PathPoint>& path, std::uint64_t seed, const
   constexpr double kControlDt = 0.02;  // 50 Hz
   DriveOutcome out;
   DriveCommand command{0.0, plant.state.steering_rad};
+  int rolling_segment = -1;
   const double time_limit = tracker.path().duration_s() + 30.0;
   for (double t = 0.0; t < time_limit; t += kControlDt) {
     const Pose2 estimate{plant.pose.x_m + position_noise(rng), plant.pose.y_m + position_noise(rng), plant.pose.theta_rad + heading_noise(rng)};
@@ -75,6 +79,14 @@ DriveOutcome drive(const std::vector<PathPoint>& path, std::uint64_t seed, const
     if (c.status != TrackStatus::kTracking) break;
     command = c.drive;
     const double reference_speed = tracker.path().at_time(tracker.path().time_at(c.progress_m)).speed_m_s;
+    out.most_over_profile_m_s = std::max(out.most_over_profile_m_s, std::abs(command.speed_m_s) - std::abs(reference_speed));
+    out.worst_lateral_m = std::max(out.worst_lateral_m, std::abs(c.lateral_error_m));
+    const TimedPath::Segment& seg = tracker.path().segments()[static_cast<std::size_t>(c.segment)];
+    if (c.segment != rolling_segment && std::abs(plant.state.speed_m_s) > MpcConfig{}.stopped_m_s) {
+      rolling_segment = c.segment;
+      const double first = tracker.path().points()[static_cast<std::size_t>(seg.first + 1)].point.steering_rad;
+      out.steering_error_when_rolling_rad = std::max(out.steering_error_when_rolling_rad, std::abs(plant.state.steering_rad - first));
+    }
     if (std::abs(reference_speed) >= 0.5) {
       // The true pose against the path (the tracker sees only the noisy estimate).
       const TimedPath::Offset e = tracker.path().offset_of(plant.pose, c.progress_m, 0.5, &tracker.path().segments()[static_cast<std::size_t>(c.segment)]);
@@ -115,6 +127,8 @@ TEST(MpcTracker, FollowsSmoothedPathsInRandomHallsWithinThreeCentimetresAndOneDe
       EXPECT_LE(d.max_abs_steering_rad, TricycleLimits{}.max_steering_rad);
       EXPECT_LE(d.max_speed_m_s, TricycleLimits{}.max_forward_speed_m_s);
       EXPECT_GE(d.min_speed_m_s, -TricycleLimits{}.max_reverse_speed_m_s);
+      // No faster than the profile by more than the margin (and the horizon's first step on it).
+      EXPECT_LE(d.most_over_profile_m_s, MpcConfig{}.speed_margin_m_s + 0.05);
       lateral.insert(lateral.end(), d.lateral_m.begin(), d.lateral_m.end());
       heading.insert(heading.end(), d.heading_rad.begin(), d.heading_rad.end());
     }
@@ -132,6 +146,25 @@ TEST(MpcTracker, FollowsSmoothedPathsInRandomHallsWithinThreeCentimetresAndOneDe
 
 // A path that does not start where the truck stands (a lattice path from the snapped start): the
 // truck ends it beside its end, and the tracker says so instead of waiting there.
+TEST(MpcTracker, ASharpReverseAfterAShortForwardPieceIsSteeredStandingFirst) {
+  // 10 cm forwards, then backwards on a 1.1 rad arc back past the start (a smoothed path's start
+  // can look like this): the standing truck projects some way into the reverse segment, and it
+  // must still steer to 1.1 rad before it rolls, and then not turn by speeding up.
+  const TricycleGeometry geometry;
+  std::vector<PathPoint> path{{.pose = {0.0, 0.0, 0.0}, .steering_rad = 0.0, .reverse = false}};
+  for (int i = 1; i <= 2; ++i) path.push_back({.pose = advance(path.back().pose, arc_step(0.05, 0.0, geometry)), .steering_rad = 0.0, .reverse = false});
+  for (int i = 1; i <= 60; ++i) {
+    path.push_back({.pose = advance(path.back().pose, arc_step(-0.05, -1.1, geometry)), .steering_rad = -1.1, .reverse = true});
+  }
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    const DriveOutcome d = drive(path, seed);
+    EXPECT_EQ(d.status, TrackStatus::kArrived) << "seed " << seed;
+    EXPECT_LE(d.steering_error_when_rolling_rad, 0.1) << "seed " << seed;
+    EXPECT_LE(d.most_over_profile_m_s, MpcConfig{}.speed_margin_m_s + 0.05) << "seed " << seed;
+    EXPECT_LE(d.worst_lateral_m, 0.05) << "seed " << seed;
+  }
+}
+
 TEST(MpcTracker, AnEndMissedBesideThePathIsReportedNotWaitedFor) {
   const TricycleGeometry geometry;
   const TricycleLimits limits;
