@@ -115,7 +115,10 @@ TrackingDriveResult run_tracking_drive(const sim::Scenario& hall, const nav::Ndt
           stopping = true;
         }
         if (stopping) {
-          c.drive = {0.0, state.steering_rad};
+          // Braking along the path: the speed to zero, the steering the path's own where the
+          // truck is (held where it was, the truck left the bend it was in: 1.1 to 1.3 deg off
+          // in the stop; the tracker's, which expects the profile's speed, turned 1.9 deg off).
+          c.drive = {0.0, tracker.path().at_time(tracker.path().time_at(c.progress_m)).steering_rad};
           if (std::abs(state.speed_m_s) < config.mpc.stopped_m_s) {
             stopping = false;
             ++route.replans;
