@@ -571,7 +571,7 @@ SmoothingSolve InteriorPointSmoothingSolver::solve(const SmoothingProblem& probl
       const auto [alpha_affine, alpha_affine_dual] = w.step_lengths(w.correction, 1.0);
       const double average = w.average_complementarity(nullptr, 0.0, 0.0);
       const double affine = w.average_complementarity(&w.correction, alpha_affine, alpha_affine_dual);
-      mu = std::clamp(std::pow(affine / average, 3.0) * average, mu_min, kMuMax);
+      mu = average > 0.0 ? std::clamp(std::pow(affine / average, 3.0) * average, mu_min, kMuMax) : mu_min;
       tau = std::max(kTauMin, 1.0 - mu);
       w.filter.clear();
     }
