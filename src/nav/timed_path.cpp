@@ -1,7 +1,5 @@
 #include "apple/nav/timed_path.hpp"
 
-#include "apple/nav/tricycle.hpp"
-
 #include <fmt/core.h>
 
 #include <Eigen/Core>
@@ -10,6 +8,8 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+
+#include "apple/nav/tricycle.hpp"
 
 namespace apple::nav {
 namespace {

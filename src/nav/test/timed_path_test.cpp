@@ -64,7 +64,8 @@ TEST(TimedPath, KeepsTheLimitsAndStopsAtCuspsAndTheEnd) {
                   limits.max_steering_rate_rad_s * 1.01)
             << "point " << i;
       }
-      // The turn rate changes within the yaw acceleration limit (the profile's shares of it sum to 0.8, leaving room for the steps between points).
+      // The turn rate changes within the yaw acceleration limit (the profile's shares of it sum
+      // to 0.8, leaving room for the steps between points).
       auto turn_rate = [&](std::size_t k) { return p[k].speed_m_s * std::tan(p[k].point.steering_rad) / geometry.wheelbase_m; };
       EXPECT_LE(std::abs(turn_rate(i) - turn_rate(i - 1)) / (p[i].t_s - p[i - 1].t_s), max_yaw_acceleration_rad_s2(limits, geometry))
           << "point " << i;
