@@ -25,9 +25,10 @@ const MappedSmallWarehouse& mapped_hall() {
 
 TEST(DockTrials, TheForksGoInCentredAndThePalletComesOutWhereItWasLowered) {
   const sim::Scenario& hall = mapped_hall().hall;
-  const DockTrialsResult result = run_dock_trials(hall, mapped_hall().map(), DockTrialConfig{}, 3, 11,
+  // Two trials: under the sanitizers a dock takes about two minutes (apple eval dock runs 100).
+  const DockTrialsResult result = run_dock_trials(hall, mapped_hall().map(), DockTrialConfig{}, 2, 11,
                                                   [](const std::string& line) { std::printf("%s\n", line.c_str()); });
-  ASSERT_EQ(result.trials.size(), 3U);
+  ASSERT_EQ(result.trials.size(), 2U);
   for (const DockTrial& t : result.trials) {
     ASSERT_EQ(t.outcome, DockOutcome::kDocked) << to_string(t.outcome) << ": " << t.reason;
     EXPECT_LT(std::abs(t.lateral_m), 0.02) << "seed " << t.seed;
