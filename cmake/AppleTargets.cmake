@@ -46,18 +46,22 @@ function(apple_add_interface_library name)
   _apple_install_library(apple_${name} ${name})
 endfunction()
 
-# apple_add_test(NAME SOURCES ... DEPS ...): a GoogleTest executable registered with CTest.
+# apple_add_test(NAME SOURCES ... DEPS ... [TIMEOUT seconds]): a GoogleTest executable registered
+# with CTest, 600 s allowed unless TIMEOUT says otherwise.
 function(apple_add_test name)
   if(NOT APPLE_BUILD_TESTS)
     return()
   endif()
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;DEPS" ${ARGN})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 600)
+  endif()
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE APPLE_SOURCE_ROOT="${APPLE_SOURCE_ROOT}")
   _apple_common(${name})
   add_test(NAME ${name} COMMAND ${name} --gtest_brief=1)
-  set_tests_properties(${name} PROPERTIES TIMEOUT 600)
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT})
 endfunction()
 
 # apple_add_executable(NAME SOURCES ... DEPS ...): the `apple` program is installed to bin (not

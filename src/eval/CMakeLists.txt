@@ -5,13 +5,11 @@ apple_add_library(eval SOURCES grasp_trial.cpp route_drive.cpp trajectory_error.
   PRIVATE_DEPS fmt::fmt)
 
 apple_add_test(eval_grasp_trial_test SOURCES test/grasp_trial_test.cpp DEPS apple::eval)
-apple_add_test(eval_mapping_drive_test SOURCES test/mapping_drive_test.cpp DEPS apple::eval apple::nav apple::sim fmt::fmt)
-apple_add_test(eval_localize_drive_test SOURCES test/localize_drive_test.cpp DEPS apple::eval apple::nav apple::sim fmt::fmt)
-apple_add_test(eval_plan_queries_test SOURCES test/plan_queries_test.cpp DEPS apple::eval apple::nav apple::sim)
-apple_add_test(eval_tracking_drive_test SOURCES test/tracking_drive_test.cpp DEPS apple::eval apple::nav apple::sim)
-apple_add_test(eval_dock_trials_test SOURCES test/dock_trials_test.cpp DEPS apple::eval apple::nav apple::sim)
-apple_add_test(eval_stand_trials_test SOURCES test/stand_trials_test.cpp DEPS apple::eval apple::nav apple::sim)
 # The drives in simulation map their hall first and run whole trials: under the sanitizers, with
 # another test beside them, they take 5-12 minutes, past the default 600 s.
-set_tests_properties(eval_mapping_drive_test eval_localize_drive_test eval_tracking_drive_test eval_dock_trials_test eval_stand_trials_test
-                     PROPERTIES TIMEOUT 1200)
+apple_add_test(eval_mapping_drive_test TIMEOUT 1200 SOURCES test/mapping_drive_test.cpp DEPS apple::eval apple::nav apple::sim fmt::fmt)
+apple_add_test(eval_localize_drive_test TIMEOUT 1200 SOURCES test/localize_drive_test.cpp DEPS apple::eval apple::nav apple::sim fmt::fmt)
+apple_add_test(eval_plan_queries_test SOURCES test/plan_queries_test.cpp DEPS apple::eval apple::nav apple::sim)
+apple_add_test(eval_tracking_drive_test TIMEOUT 1200 SOURCES test/tracking_drive_test.cpp DEPS apple::eval apple::nav apple::sim)
+apple_add_test(eval_dock_trials_test TIMEOUT 1200 SOURCES test/dock_trials_test.cpp DEPS apple::eval apple::nav apple::sim)
+apple_add_test(eval_stand_trials_test TIMEOUT 1200 SOURCES test/stand_trials_test.cpp DEPS apple::eval apple::nav apple::sim)
