@@ -2,7 +2,6 @@
 
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
-#include <fmt/core.h>
 
 #include <algorithm>
 #include <cmath>
@@ -89,7 +88,7 @@ struct InteriorPointSmoothingSolver::Workspace {
   std::vector<int> free_index;      // per variable: its index among the free ones, -1 when fixed
   std::vector<char> x_has_lower, x_has_upper, equality, s_has_lower, s_has_upper;
   int bound_count = 0;              // finite bounds on free variables and slacks
-  std::vector<int> jacobian_rows, jacobian_columns, hessian_rows, hessian_columns;
+  std::vector<int> jacobian_rows, jacobian_columns;
   std::vector<int> jacobian_slot, hessian_slot, diagonal_slot;  // into kkt's values; -1: a fixed variable's entry
 
   Eigen::SparseMatrix<double> kkt;  // lower triangle of [W + Sigma_x + delta_w, J^T; J, -D]
@@ -125,10 +124,14 @@ struct InteriorPointSmoothingSolver::Workspace {
   [[nodiscard]] Errors errors(double mu) const;
   // The slack's dual equation's right-hand side, y + mu / (s - s_lower) - mu / (s_upper - s).
   [[nodiscard]] double slack_rhs(int r, double mu) const;
+  // The barrier objective's derivative in free variable i: grad f - mu / (x - x_lower) + mu / (x_upper - x).
+  [[nodiscard]] double barrier_gradient(int i, double mu) const;
   // The barrier objective's derivative along a direction.
   [[nodiscard]] double barrier_slope(double mu, const Direction& d) const;
   // The rows' residuals at (g_at, s_at) into `out`.
   void row_residuals(const VectorXd& g_at, const VectorXd& s_at, VectorXd& out) const;
+  // The KKT matrix's values zeroed but for the Jacobian's (the part both factorizations share).
+  void reset_kkt_values();
   // Assembles and factors the KKT matrix at the iterate; false when singular or of the wrong
   // inertia (the Hessian not positive definite on the constraints' null space).
   [[nodiscard]] bool factor(double delta_w);
@@ -187,8 +190,8 @@ void InteriorPointSmoothingSolver::Workspace::set_up(const SmoothingProblem& pro
   const int nnz_h = problem.hessian_nonzeros();
   jacobian_rows.resize(static_cast<std::size_t>(nnz_j));
   jacobian_columns.resize(static_cast<std::size_t>(nnz_j));
-  hessian_rows.resize(static_cast<std::size_t>(nnz_h));
-  hessian_columns.resize(static_cast<std::size_t>(nnz_h));
+  std::vector<int> hessian_rows(static_cast<std::size_t>(nnz_h));
+  std::vector<int> hessian_columns(static_cast<std::size_t>(nnz_h));
   problem.jacobian_structure(jacobian_rows, jacobian_columns);
   problem.hessian_structure(hessian_rows, hessian_columns);
   std::vector<Eigen::Triplet<double>> triplets;
@@ -305,14 +308,19 @@ InteriorPointSmoothingSolver::Workspace::Errors InteriorPointSmoothingSolver::Wo
   return e;
 }
 
-bool InteriorPointSmoothingSolver::Workspace::factor(double delta_w) {
+void InteriorPointSmoothingSolver::Workspace::reset_kkt_values() {
   double* values = kkt.valuePtr();
   std::fill(values, values + kkt.nonZeros(), 0.0);
-  for (std::size_t k = 0; k < hessian_slot.size(); ++k) {
-    if (hessian_slot[k] >= 0) values[hessian_slot[k]] += hessian[static_cast<Eigen::Index>(k)];
-  }
   for (std::size_t k = 0; k < jacobian_slot.size(); ++k) {
     if (jacobian_slot[k] >= 0) values[jacobian_slot[k]] += jacobian[static_cast<Eigen::Index>(k)];
+  }
+}
+
+bool InteriorPointSmoothingSolver::Workspace::factor(double delta_w) {
+  reset_kkt_values();
+  double* values = kkt.valuePtr();
+  for (std::size_t k = 0; k < hessian_slot.size(); ++k) {
+    if (hessian_slot[k] >= 0) values[hessian_slot[k]] += hessian[static_cast<Eigen::Index>(k)];
   }
   for (int i = 0; i < n; ++i) {
     const int a = free_index[static_cast<std::size_t>(i)];
@@ -343,10 +351,7 @@ void InteriorPointSmoothingSolver::Workspace::direction(double mu, double delta_
   for (int i = 0; i < n; ++i) {
     const int a = free_index[static_cast<std::size_t>(i)];
     if (a < 0) continue;
-    double barrier_gradient = gradient[i];
-    if (x_has_lower[static_cast<std::size_t>(i)]) barrier_gradient -= mu / (x[i] - x_lower[i]);
-    if (x_has_upper[static_cast<std::size_t>(i)]) barrier_gradient += mu / (x_upper[i] - x[i]);
-    rhs[a] = -(barrier_gradient + jacobian_t_y[i]);
+    rhs[a] = -(barrier_gradient(i, mu) + jacobian_t_y[i]);
   }
   for (int r = 0; r < m; ++r) {
     rhs[n_free + r] = -target[r] + (equality[static_cast<std::size_t>(r)] ? 0.0 : slack_rhs(r, mu) / (sigma_s(r) + delta_w));
@@ -443,14 +448,17 @@ double InteriorPointSmoothingSolver::Workspace::slack_rhs(int r, double mu) cons
   return value;
 }
 
+double InteriorPointSmoothingSolver::Workspace::barrier_gradient(int i, double mu) const {
+  double value = gradient[i];
+  if (x_has_lower[static_cast<std::size_t>(i)]) value -= mu / (x[i] - x_lower[i]);
+  if (x_has_upper[static_cast<std::size_t>(i)]) value += mu / (x_upper[i] - x[i]);
+  return value;
+}
+
 double InteriorPointSmoothingSolver::Workspace::barrier_slope(double mu, const Direction& d) const {
   double slope = 0.0;
   for (int i = 0; i < n; ++i) {
-    if (free_index[static_cast<std::size_t>(i)] < 0) continue;
-    double barrier_gradient = gradient[i];
-    if (x_has_lower[static_cast<std::size_t>(i)]) barrier_gradient -= mu / (x[i] - x_lower[i]);
-    if (x_has_upper[static_cast<std::size_t>(i)]) barrier_gradient += mu / (x_upper[i] - x[i]);
-    slope += barrier_gradient * d.dx[i];
+    if (free_index[static_cast<std::size_t>(i)] >= 0) slope += barrier_gradient(i, mu) * d.dx[i];
   }
   for (int r = 0; r < m; ++r) {
     double barrier_gradient = 0.0;
@@ -464,11 +472,8 @@ double InteriorPointSmoothingSolver::Workspace::barrier_slope(double mu, const D
 void InteriorPointSmoothingSolver::Workspace::least_squares_multipliers() {
   // [I J^T; J -D] [w; y] = [-(grad f - z_lower + z_upper); v_lower - v_upper], the slacks' rows
   // with D = 1 (their dual equation -y - v_lower + v_upper = 0 folded in).
+  reset_kkt_values();
   double* values = kkt.valuePtr();
-  std::fill(values, values + kkt.nonZeros(), 0.0);
-  for (std::size_t k = 0; k < jacobian_slot.size(); ++k) {
-    if (jacobian_slot[k] >= 0) values[jacobian_slot[k]] += jacobian[static_cast<Eigen::Index>(k)];
-  }
   for (int a = 0; a < n_free; ++a) values[diagonal_slot[static_cast<std::size_t>(a)]] = 1.0;
   for (int r = 0; r < m; ++r) values[diagonal_slot[static_cast<std::size_t>(n_free + r)]] = equality[static_cast<std::size_t>(r)] ? -kRegularization : -1.0;
   ldlt.factorize(kkt);
@@ -546,6 +551,18 @@ SmoothingSolve InteriorPointSmoothingSolver::solve(const SmoothingProblem& probl
     }
     if (iteration >= max_iterations_) return finish(SmoothingSolve::Outcome::kBudgetSpent, "maximum iterations exceeded", iteration);
     if (Clock::now() >= deadline) return finish(SmoothingSolve::Outcome::kBudgetSpent, "time budget spent", iteration);
+    if (free_mode && iteration > 0) {
+      // The free mode lasts while the KKT error falls: below the largest of the last few.
+      const bool progress = recent_errors.size() < kFreeModeMemory ||
+                            e.scaled <= kFreeModeDecrease * *std::max_element(recent_errors.end() - kFreeModeMemory, recent_errors.end());
+      recent_errors.push_back(e.scaled);
+      if (!progress) {
+        free_mode = false;
+        mu = std::max(mu_min, kMonotoneStartFactor * w.average_complementarity(nullptr, 0.0, 0.0));
+        tau = std::max(kTauMin, 1.0 - mu);
+        w.filter.clear();
+      }
+    }
     if (!free_mode && w.errors(mu).scaled <= kBarrierToleranceFactor * mu) {
       // The monotone mode's barrier problem is solved well enough: mu from the oracle again.
       free_mode = true;
@@ -676,19 +693,6 @@ SmoothingSolve InteriorPointSmoothingSolver::solve(const SmoothingProblem& probl
       if (w.s_has_upper[static_cast<std::size_t>(r)]) w.v_upper[r] = safeguard(w.v_upper[r] + alpha_dual * taken->dv_upper[r], w.g_upper[r] - w.s[r]);
     }
     w.evaluate_derivatives(problem);
-    if (free_mode) {
-      // The free mode lasts while the KKT error falls: below the largest of the last few.
-      const double error = w.errors(0.0).scaled;
-      const bool progress = recent_errors.size() < kFreeModeMemory ||
-                            error <= kFreeModeDecrease * *std::max_element(recent_errors.end() - kFreeModeMemory, recent_errors.end());
-      recent_errors.push_back(error);
-      if (!progress) {
-        free_mode = false;
-        mu = std::max(mu_min, kMonotoneStartFactor * w.average_complementarity(nullptr, 0.0, 0.0));
-        tau = std::max(kTauMin, 1.0 - mu);
-        w.filter.clear();
-      }
-    }
   }
 }
 
