@@ -10,7 +10,6 @@
 #include <fmt/core.h>
 
 #include <algorithm>
-#include <cmath>
 #include <numbers>
 #include <random>
 #include <string>
@@ -34,6 +33,7 @@ struct Query {
   Pose2 start;
   Pose2 goal;
   std::vector<nav::PathPoint> lattice;
+  double lattice_length_m = 0.0;  // the planner's, as apple eval plan divides by
 };
 
 }  // namespace
@@ -51,6 +51,7 @@ Report measure_smooth(const RunOptions& /*options: kRepeats per path*/) {
     const nav::PlannedPath plan = planner.plan(query.start, query.goal);
     if (plan.status != nav::PlanStatus::kFound) continue;
     query.lattice = nav::path_points(plan, *setup.set, setup.grid);
+    query.lattice_length_m = plan.length_m;
     queries.push_back(std::move(query));
   }
   fmt::print(stderr, "bench smooth: {} of {} cross-hall queries planned\n", queries.size(), kSmoothQueries);
@@ -83,11 +84,7 @@ Report measure_smooth(const RunOptions& /*options: kRepeats per path*/) {
       ++smoothed;
       iterations.push_back(path.iterations);
       path_m.push_back(path.length_m);
-      double lattice_m = 0.0;
-      for (std::size_t k = 1; k < q.lattice.size(); ++k) {
-        lattice_m += std::hypot(q.lattice[k].pose.x_m - q.lattice[k - 1].pose.x_m, q.lattice[k].pose.y_m - q.lattice[k - 1].pose.y_m);
-      }
-      length_ratio.push_back(path.length_m / lattice_m);
+      length_ratio.push_back(path.length_m / q.lattice_length_m);
       worst_end_m = std::max(worst_end_m, path.end_position_error_m);
       worst_end_deg = std::max(worst_end_deg, path.end_heading_error_rad * 180.0 / std::numbers::pi);
     }
