@@ -101,6 +101,7 @@ TrackingDriveResult run_tracking_drive(const sim::Scenario& hall, const nav::Ndt
           (void)truck.command(c.drive);
           break;
         }
+        const nav::ReferenceState reference = tracker.path().at_time(tracker.path().time_at(c.progress_m));
         if (r == config.obstacle_route && !route.obstacle_placed && c.progress_m >= config.obstacle_after_m &&
             tracker.path().length_m() - c.progress_m > config.obstacle_ahead_m + 3.0) {
           route.obstacle = put_down_pallet(tracker.path(), c.progress_m + config.obstacle_ahead_m, config.clearance_m, grid, contact);
@@ -118,7 +119,7 @@ TrackingDriveResult run_tracking_drive(const sim::Scenario& hall, const nav::Ndt
           // Braking along the path: the speed to zero, the steering the path's own where the
           // truck is (held where it was, the truck left the bend it was in: 1.1 to 1.3 deg off
           // in the stop; the tracker's, which expects the profile's speed, turned 1.9 deg off).
-          c.drive = {0.0, tracker.path().at_time(tracker.path().time_at(c.progress_m)).steering_rad};
+          c.drive = {0.0, reference.steering_rad};
           if (std::abs(state.speed_m_s) < config.mpc.stopped_m_s) {
             stopping = false;
             ++route.replans;
@@ -138,7 +139,7 @@ TrackingDriveResult run_tracking_drive(const sim::Scenario& hall, const nav::Ndt
         const nav::TimedPath::Offset offset = tracker.path().offset_of(sample.truth, c.progress_m, 0.5, &tracker.path().segments()[static_cast<std::size_t>(c.segment)]);
         sample.lateral_m = offset.lateral_m;
         sample.heading_rad = offset.heading_rad;
-        sample.reference_speed_m_s = tracker.path().at_time(tracker.path().time_at(c.progress_m)).speed_m_s;
+        sample.reference_speed_m_s = reference.speed_m_s;
         sample.speed_m_s = state.speed_m_s;
         sample.solve_ms = 1e3 * c.solve_seconds;
         sample.iterations = c.solver_iterations;

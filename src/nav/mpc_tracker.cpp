@@ -270,6 +270,7 @@ TrackCommand MpcTracker::command(const Pose2& pose, const interfaces::DriveComma
   hqp::Level& track = m.stack.levels[1];
   const double v_min = -m.limits.max_reverse_speed_m_s;
   const double v_max = m.limits.max_forward_speed_m_s;
+  const double along_speed = direction * measured.speed_m_s;  // positive when moving the segment's way
   for (int k = 1; k <= c.steps; ++k) {
     const Eigen::MatrixXd& g = m.gamma[static_cast<std::size_t>(k)];
     const State& f = m.free[static_cast<std::size_t>(k)];
@@ -280,7 +281,6 @@ TrackCommand MpcTracker::command(const Pose2& pose, const interfaces::DriveComma
     hard.ub[row] = c.max_steering_rad - f[3];
     // The speed within the profile's plus the margin, in the segment's direction; where the truck
     // is faster, what braking at the limit reaches by then.
-    const double along_speed = direction * measured.speed_m_s;
     const double braked = m.limits.max_acceleration_m_s2 * k * dt;
     const double fastest = std::max(std::abs(r.speed_m_s) + c.speed_margin_m_s, along_speed - braked);
     const double against = std::max(c.speed_margin_m_s, -along_speed - braked);
