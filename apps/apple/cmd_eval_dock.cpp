@@ -53,7 +53,7 @@ nlohmann::json figures(const eval::DockTrialsResult& r) {
   std::vector<double> lateral_mm, yaw_deg, along_mm, pushed_mm, drop_mm, dock_s, insertion_s, detection_cm, detection_deg, approach_cm;
   int success = 0, within_goal = 0, planned = 0, smoothed = 0, retried = 0, measurements = 0, rejected = 0;
   for (const eval::DockTrial& t : r.trials) {
-    ++outcomes[eval::to_string(t.outcome)];
+    ++outcomes[skills::to_string(t.outcome)];
     detection_cm.push_back(100.0 * t.first_detection_error_m);
     detection_deg.push_back(kDeg * std::abs(t.first_detection_error_rad));
     if (t.outcome != eval::DockOutcome::kDocked) continue;
@@ -154,7 +154,7 @@ std::string trials_csv(const eval::DockTrialsResult& r) {
     const eval::DockTrial& t = r.trials[i];
     csv += fmt::format("{},{},{},{},{},{},{},{},{:.4f},{:.4f},{:.5f},{:.4f},{:.4f},{:.5f},{:.4f},{:.5f},{:.4f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.2f},"
                        "{:.5f},{:.2f},{:.2f},\"{}\"\n",
-                       i, t.seed, eval::to_string(t.outcome), t.planned ? 1 : 0, t.smoothed ? 1 : 0, t.attempts, t.measurements, t.rejected,
+                       i, t.seed, skills::to_string(t.outcome), t.planned ? 1 : 0, t.smoothed ? 1 : 0, t.attempts, t.measurements, t.rejected,
                        t.pallet.x_m, t.pallet.y_m, t.pallet.theta_rad, t.start.x_m, t.start.y_m, t.start.theta_rad, t.first_detection_error_m,
                        t.first_detection_error_rad, t.approach_error_m, t.approach_error_rad, t.lateral_m, t.yaw_rad, t.along_m, t.pushed_m,
                        t.load_kg, t.drop_shift_m, t.dock_s, t.insertion_s, t.reason);
@@ -176,9 +176,9 @@ int run_dock(const DockOptions& options) {
   nlohmann::json summary = figures(result);
   summary["seed"] = options.hall.seed;
   summary["hall_size_m"] = {size.x(), size.y()};
-  summary["insertion_speed_m_s"] = config.docking.line.speed_m_s;
-  summary["approach_gap_m"] = config.docking.approach_gap_m;
-  summary["camera_rate_hz"] = 1.0 / config.camera_period_s;
+  summary["insertion_speed_m_s"] = config.dock.docking.line.speed_m_s;
+  summary["approach_gap_m"] = config.dock.docking.approach_gap_m;
+  summary["camera_rate_hz"] = 1.0 / config.dock.camera_period_s;
   write_file_atomically(out / "summary.json", summary.dump(2) + "\n");
   write_file_atomically(out / "trials.csv", trials_csv(result));
   std::string csv = "trial,t_s,remaining_m,lateral_m,true_lateral_m,true_heading_rad,speed_m_s\n";
@@ -187,7 +187,7 @@ int run_dock(const DockOptions& options) {
                        s.true_heading_rad, s.speed_m_s);
   }
   write_file_atomically(out / "insertion.csv", csv);
-  write_pictures(out, result, hall.catalog.truck.fork_length_m - config.docking.backrest_gap_m);
+  write_pictures(out, result, hall.catalog.truck.fork_length_m - config.dock.docking.backrest_gap_m);
   if (options.hall.json) {
     fmt::print("{}\n", summary.dump(2));
   } else {

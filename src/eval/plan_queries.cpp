@@ -10,7 +10,9 @@
 #include <optional>
 #include <random>
 #include <stdexcept>
+#include <utility>
 
+#include "apple/nav/lattice.hpp"
 #include "apple/robot/kinematics.hpp"
 #include "apple/sim/warehouse.hpp"
 
@@ -114,6 +116,15 @@ nav::Footprint robot_footprint(const sim::Scenario& scenario) {
     footprint.parts.push_back({.x_min_m = arm.min().x(), .x_max_m = arm.max().x(), .y_min_m = arm.min().y(), .y_max_m = arm.max().y()});
   }
   return footprint;
+}
+
+skills::DrivePlanner hall_drive_planner(const sim::Scenario& scenario, const skills::DrivePlannerConfig& config) {
+  const interfaces::TricycleGeometry geometry{.wheelbase_m = scenario.catalog.truck.wheelbase_m,
+                                              .drive_wheel_radius_m = 0.5 * scenario.catalog.truck.drive_wheel_diameter_m};
+  const nav::Footprint footprint = robot_footprint(scenario);
+  nav::PrimitiveSet set = nav::generate_primitives({}, geometry, interfaces::TricycleLimits{}, {footprint});
+  nav::CollisionGrid grid = hall_collision_grid(scenario, set.collision_cell_m(), config.clearance_m);
+  return skills::DrivePlanner(std::move(set), std::move(grid), footprint, geometry, interfaces::TricycleLimits{}, config);
 }
 
 }  // namespace apple::eval

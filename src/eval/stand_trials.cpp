@@ -5,9 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <stdexcept>
 
+#include "apple/eval/plan_queries.hpp"
 #include "apple/robot/kinematics.hpp"
 #include "apple/robot/model.hpp"
 #include "apple/sim/world.hpp"
@@ -43,7 +45,7 @@ StandTrialsResult run_stand_trials(const sim::Scenario& hall, const nav::NdtMap&
   const auto loading = std::find_if(hall.zones.begin(), hall.zones.end(), [](const sim::ZoneSpec& z) { return z.name == "loading"; });
   if (loading == hall.zones.end()) throw std::invalid_argument(fmt::format("stand trials: scenario '{}' has no loading zone", hall.name));
   const skills::ReachMap reach = bottle_reach(hall);
-  HallPlanner planner(hall, config.moves);
+  skills::DrivePlanner planner = hall_drive_planner(hall, config.planner);
   const double right_extent = right_extent_m(planner.footprint());
   const catalog::PalletGeometry& eur = hall.catalog.pallet("eur");
   const catalog::GoodsGeometry& bottle = hall.catalog.goods_type("bottle");
@@ -86,45 +88,31 @@ StandTrialsResult run_stand_trials(const sim::Scenario& hall, const nav::NdtMap&
     // on its line) free there.
     planner.reset_grid();
     planner.block(trial.pallet, Eigen::Vector2d(0.5 * eur.length_m, 0.5 * eur.width_m));
-    const auto stand_free = [&](const Pose2& stand) { return planner.free(stand) && planner.free(compose(stand, {-config.lead_m, 0.0, 0.0})); };
+    const auto stand_free = [&](const Pose2& stand) { return planner.free(stand) && planner.free(compose(stand, {-config.drive.lead_m, 0.0, 0.0})); };
     const skills::StandPlan plan = skills::choose_stands(trial.pallet, eur, goods, reach, right_extent, config.stands, stand_free);
     trial.unreachable = static_cast<int>(plan.unreachable.size());
 
     sim::World world(scenario);
     LocalizedTruck truck(world, map, config.localization, trial.seed);
-    truck.step_for(config.settle_s);
+    truck.hold(config.settle_s);
     const double began = truck.time_s();
+    const interfaces::TruckInfo info = world.truck().info();
+    skills::StandDriveSkill drive(planner, truck.jobs(), info.geometry, info.limits, config.drive);
     const skills::Stand* last = nullptr;
     for (const skills::Stand& stand : plan.stands) {
       StandVisit visit;
       visit.stand = stand.pose;
       visit.side = stand.side;
       visit.goods = static_cast<int>(stand.goods.size());
-      // A new side: a planned drive to the stand's line, lead_m before it. The same side: along the
-      // last stand's line to lead_m before this one (when its line is another), then along its own.
-      const Pose2 entry = compose(stand.pose, {-config.lead_m, 0.0, 0.0});
-      visit.planned = last == nullptr || last->side != stand.side;
-      bool forwards = true;
-      if (visit.planned) {
-        const DriveResult drive = drive_to(truck, planner, entry, [](nav::TrackStatus end) { return end == nav::TrackStatus::kArrived; },
-                                           config.line, config.moves);
-        // Beside the end of the line's entry, the line follower takes it from there.
-        if (drive.plan != nav::PlanStatus::kFound) {
-          visit.reason = fmt::format("no path to the side: {}", nav::to_string(drive.plan));
-        } else if (drive.end != nav::TrackStatus::kArrived && drive.end != nav::TrackStatus::kEndMissed) {
-          visit.reason = fmt::format("the drive to the side ended {} ({} drives)", nav::to_string(drive.end), config.moves.drives);
-        }
-      } else if (const Pose2 to_next = relative_pose(last->pose, stand.pose); std::abs(to_next.y_m) > config.same_line_m) {
-        const Pose2 on_last_line = compose(last->pose, {relative_pose(last->pose, entry).x_m, 0.0, 0.0});
-        if (!follow_line(truck, on_last_line, relative_pose(truck.estimate(), on_last_line).x_m > 0.0, LineFrame::kMap, config.line, config.moves)) {
-          visit.reason = "the line along the side timed out";
-        }
-      } else {
-        forwards = relative_pose(truck.estimate(), stand.pose).x_m > 0.0;
-      }
-      if (visit.reason.empty()) {
-        visit.arrived = follow_line(truck, stand.pose, forwards, LineFrame::kMap, config.line, config.moves);
-        if (!visit.arrived) visit.reason = "the line to the stand timed out";
+      const bool same_side = last != nullptr && last->side == stand.side;
+      drive.start(stand.pose, same_side ? std::optional<Pose2>(last->pose) : std::nullopt);
+      const skills::SkillStatus status = truck.run(drive, config.stand_timeout_s);
+      visit.planned = drive.planned();
+      visit.arrived = status == skills::SkillStatus::kSucceeded;
+      if (status == skills::SkillStatus::kRunning) {
+        visit.reason = fmt::format("the move did not end in {:.0f} s (it was {})", config.stand_timeout_s, drive.phase_name());
+      } else if (!visit.arrived) {
+        visit.reason = drive.reason();
       }
       const Pose2 error = relative_pose(stand.pose, truck.truth());
       visit.along_m = error.x_m;
@@ -144,7 +132,6 @@ StandTrialsResult run_stand_trials(const sim::Scenario& hall, const nav::NdtMap&
       last = &stand;
       if (!trial.visits.back().arrived) break;
     }
-    (void)world.truck().command({});
     trial.duration_s = truck.time_s() - began;
     if (progress && plan.stands.empty()) progress(fmt::format("trial {} (seed {}): no stand reaches any of its {} goods", t, trial.seed, trial.goods));
     result.trials.push_back(std::move(trial));

@@ -9,7 +9,7 @@ apple_add_library(nav
           occupancy_grid.cpp ndt_map_io.cpp ndt_registration.cpp ndt_mapper.cpp ndt_mcl.cpp distance_transform.cpp
           likelihood_field.cpp likelihood_field_mcl.cpp footprint.cpp curvature_spiral.cpp lattice.cpp lattice_io.cpp collision_grid.cpp free_space_costs.cpp lattice_planner.cpp
           clearance_field.cpp smoothing_problem.cpp smoothing_interior_point.cpp smoothing_ipopt.cpp path_smoother.cpp timed_path.cpp mpc_tracker.cpp
-          pallet_docking.cpp
+          pallet_docking.cpp truck_localizer.cpp
   DEPS apple::core apple::interfaces apple::hqp
   PRIVATE_DEPS apple::perception fmt::fmt nlohmann_json::nlohmann_json PkgConfig::IPOPT)
 

@@ -2,20 +2,11 @@
 // The docking evaluation of `apple eval dock` (docs/nav.md, "Docking"): in a mapped hall the EUR
 // half pallet stands at a nominal place of the loading zone moved by a seeded random offset; the
 // truck starts where it would look for the pallet at the nominal place (its approach pose, farther
-// on) with a drive's end errors, and then, on its own sensors:
-//   look    the fork camera's frame (the truck's own forks masked) -> detect_pallet -> the pallet in
-//           the map (the localization's estimate) and in the odometry frame;
-//   approach the pallet put into the planner's grid, the approach pose planned (lattice), smoothed
-//           and tracked (MPC) on NDT-MCL and the odometry;
-//   insert  nav::PalletDocking at 0.1 m/s backwards along the pallet's axis, re-measured by the fork
-//           camera every camera_period_s (jumps rejected), to the docked pose; a pocket it would
-//           miss stops it short, and it drives out to the approach pose and tries again;
-//   lift    the forks to the carrying height, the load felt by the lift;
-//   drop    lowered again, and driven forwards out of the pallet (the reverse, at a target).
+// on) with a drive's end errors, and then runs skills::DockSkill on its own sensors (look, plan and
+// drive to the approach pose, insert while re-measuring, lift) and skills::DropSkill (lowered
+// again, driven forwards out of the pallet: the reverse, at a target) through executive::TruckLoop.
 // Measured against the simulator's truth: where the pallet sits on the forks, whether anything
-// pushed it, and the times. Near the pallet's axis already, the truck skips the planned approach
-// and the insertion's line follower takes it from where it stands (the authors' straight docking
-// segment, longer).
+// pushed it, and the times.
 
 #include <cstdint>
 #include <functional>
@@ -25,21 +16,22 @@
 
 #include "apple/core/pose2.hpp"
 #include "apple/eval/localized_truck.hpp"
-#include "apple/eval/truck_moves.hpp"
 #include "apple/nav/ndt_map.hpp"
-#include "apple/nav/pallet_docking.hpp"
-#include "apple/perception/pallet_detector.hpp"
 #include "apple/sim/scenario.hpp"
+#include "apple/skills/dock.hpp"
+#include "apple/skills/drive_planner.hpp"
+#include "apple/skills/drop.hpp"
 
 namespace apple::eval {
 
 struct DockTrialConfig {
-  nav::DockingConfig docking;
-  TruckMoveConfig moves;             // the planned approach, the control rate, the line's timeout
+  skills::DockConfig dock;
+  skills::DropConfig drop;
+  skills::DrivePlannerConfig planner;
   LocalizationConfig localization;
-  perception::PalletDetectorConfig detector;
-  double camera_period_s = 0.2;      // fork camera frames while inserting
   double settle_s = 1.5;             // standing at the start: the localization settles, the forks go down
+  double dock_timeout_s = 300.0;     // the dock skill is given up after this
+  double drop_timeout_s = 60.0;
   // The placement: the pallet's offset from its nominal place (uniform in the square and the yaw
   // range), the truck's start look_back_m beyond the nominal pallet's approach pose, off its axis
   // (uniform).
@@ -48,27 +40,9 @@ struct DockTrialConfig {
   double look_back_m = 1.0;
   double max_start_lateral_m = 0.4;  // uniform, across the nominal axis
   double max_start_yaw_rad = 0.15;
-  // Within this of the docking line (and not past the approach pose) the insertion's line
-  // follower takes the truck from where it stands; farther off, the approach pose is planned for.
-  double capture_lateral_m = 0.25;
-  double capture_heading_rad = 0.25;
-  double capture_behind_m = 0.2;     // and at most this far past the approach pose (0.5 m before the tips meet the face)
-  int look_frames = 5;               // frames tried before the pallet counts as not found
-  double insert_timeout_s = 60.0;
-  int attempts = 2;                  // insertions, the retries after a pocket it would have missed
-  double drop_out_m = 1.6;           // driven forwards after lowering: the forks out of the pallet
 };
 
-enum class DockOutcome : std::uint8_t {
-  kDocked,          ///< inserted and lifted
-  kPalletNotFound,  ///< the fork camera did not find it (look_frames frames)
-  kNoPlan,          ///< no path to the approach pose
-  kDriveFailed,     ///< the approach drive did not arrive
-  kMisaligned,      ///< every attempt stopped short of a pocket it would have missed
-  kTimeout,         ///< the insertion did not end in insert_timeout_s
-  kNotLifted,       ///< the lift did not feel the pallet
-};
-[[nodiscard]] const char* to_string(DockOutcome outcome);
+using DockOutcome = skills::DockOutcome;
 
 /// One control tick of the insertion.
 struct DockSample {

@@ -1,22 +1,18 @@
 #pragma once
-// The simulated truck with its localization, as the drive and dock evaluations run it: the world
-// stepped, the wheel odometry updated every physics step, NDT-MCL at every lidar scan (on a map of
-// the hall), and the estimate between scans carried forward by the odometry. The truth is the
-// simulator's, for measuring only.
+// The simulated truck with its localization, as the drive, dock and stand evaluations run it:
+// sim::World's truck, lidar and fork camera under an executive::TruckLoop (the wheel odometry at
+// every physics step, NDT-MCL at every lidar scan on a map of the hall, the truck skills ticked at
+// the control rate, their jobs run deterministically between ticks). The truth is the simulator's,
+// for measuring only.
 
 #include <cstdint>
-#include <optional>
-#include <vector>
-
-#include <Eigen/Core>
 
 #include "apple/core/pose2.hpp"
-#include "apple/interfaces/lidar.hpp"
+#include "apple/executive/truck_loop.hpp"
 #include "apple/interfaces/truck_driver.hpp"
 #include "apple/nav/ndt_map.hpp"
-#include "apple/nav/ndt_mcl.hpp"
-#include "apple/nav/scan_points.hpp"
-#include "apple/nav/tricycle.hpp"
+#include "apple/nav/truck_localizer.hpp"
+#include "apple/runtime/jobs.hpp"
 
 namespace apple::sim {
 class World;
@@ -25,8 +21,7 @@ class World;
 namespace apple::eval {
 
 struct LocalizationConfig {
-  nav::NdtMclConfig mcl;
-  nav::ScanPointsConfig points;
+  nav::TruckLocalizerConfig localizer;
   double initial_sigma_m = 0.05;    // the particles start around the truth with this spread
   double initial_sigma_rad = 0.01;
 };
@@ -34,35 +29,36 @@ struct LocalizationConfig {
 class LocalizedTruck {
  public:
   /// The localization starts around the world's truth (LocalizationConfig's spread), seeded.
-  LocalizedTruck(sim::World& world, const nav::NdtMap& map, const LocalizationConfig& config, std::uint64_t seed);
+  /// Throws std::runtime_error when the truck cannot be read.
+  LocalizedTruck(sim::World& world, const nav::NdtMap& map, const LocalizationConfig& config, std::uint64_t seed,
+                 const executive::TruckLoopConfig& loop = {});
 
-  /// One physics step, the odometry, and a localization update when a scan is due.
+  /// One physics step (the odometry, a localization update when a scan is due), for evaluations
+  /// that run their own controller; step_for steps `seconds` of them.
   void step();
   void step_for(double seconds);
+  /// Ticks `skill` until it ends (or `timeout_s` passes: then it was still running). Throws
+  /// std::runtime_error for a driver fault.
+  skills::SkillStatus run(skills::TruckSkill& skill, double timeout_s);
+  /// Stops and lets `seconds` pass.
+  void hold(double seconds);
 
-  /// The last scan's estimate moved on by the odometry since (map frame).
-  [[nodiscard]] Pose2 estimate() const;
-  /// The wheel odometry alone: smooth, drifting, in its own frame (the truck's start).
-  [[nodiscard]] const Pose2& odometry() const { return odometry_->pose(); }
+  [[nodiscard]] Pose2 estimate() const { return loop_.estimate(); }
+  [[nodiscard]] const Pose2& odometry() const { return loop_.odometry(); }
   [[nodiscard]] Pose2 truth() const;
-  [[nodiscard]] const interfaces::TruckState& state() const { return state_; }
-  [[nodiscard]] double time_s() const;
+  [[nodiscard]] const interfaces::TruckState& state() const { return loop_.state(); }
+  [[nodiscard]] double time_s() const { return loop_.now_s(); }
   [[nodiscard]] sim::World& world() { return world_; }
+  [[nodiscard]] executive::TruckLoop& loop() { return loop_; }
+  [[nodiscard]] runtime::JobRunner& jobs() { return jobs_; }
 
  private:
+  void check(executive::LoopStatus status) const;
+
   sim::World& world_;
-  interfaces::TruckDriver& truck_;
-  interfaces::Lidar& lidar_;
-  LocalizationConfig config_;
-  nav::NdtMcl mcl_;
-  interfaces::TruckState state_;
-  std::optional<nav::WheelOdometry> odometry_;
-  Pose2 estimate_at_scan_;
-  Pose2 odometry_at_scan_;
-  interfaces::LidarScan scan_;
-  std::vector<Eigen::Vector3d> points_;
-  double scan_period_s_ = 0.1;
-  double next_scan_s_ = 0.0;
+  nav::TruckLocalizer localizer_;
+  runtime::JobRunner jobs_;
+  executive::TruckLoop loop_;
 };
 
 }  // namespace apple::eval

@@ -10,6 +10,7 @@
 #include "apple/nav/footprint.hpp"
 #include "apple/nav/lattice_planner.hpp"
 #include "apple/sim/scenario.hpp"
+#include "apple/skills/drive_planner.hpp"
 
 namespace apple::eval {
 
@@ -33,6 +34,10 @@ namespace apple::eval {
 /// horizontal, so in any posture it reaches to about 0.6 m, beyond the truck's 0.3 m. Throws as
 /// robot::Model does for a bad URDF.
 [[nodiscard]] nav::Footprint robot_footprint(const sim::Scenario& scenario);
+
+/// The drive skills' planner for `scenario`'s hall as built: the default primitive set for the
+/// catalogue's truck and robot_footprint, on hall_collision_grid grown by the config's clearance.
+[[nodiscard]] skills::DrivePlanner hall_drive_planner(const sim::Scenario& scenario, const skills::DrivePlannerConfig& config = {});
 
 struct PlanQuery {
   Pose2 start;

@@ -2,10 +2,11 @@
 // The stand evaluation of `apple eval stands` (docs/pick_place.md, "Stands"): in a mapped hall a
 // EUR storage pallet of bottles (a seeded grid, the pallet moved and turned at random) stands in
 // the loading zone; the stands that cover its goods are chosen (skills::choose_stands on the reach
-// map of the pick skill), and the truck drives to each in turn on its localization: to the first
-// stand of a side by a planned drive (lattice, smoother, MPC) to a point on the stand's line before
-// it and then along the line (nav::follow_line), to the next stand on the same side along the
-// side (the last stand's line to lead_m before it, when its own line lies elsewhere, then its own). Measured against the simulator's truth: how far from each stand the truck stopped, and
+// map of the pick skill), and the truck drives to each in turn with skills::StandDriveSkill on its
+// localization, through executive::TruckLoop: to the first stand of a side by a planned drive
+// (lattice, smoother, MPC) to a point on the stand's line before it and then along the line, to the
+// next stand on the same side along the side. Measured against the simulator's truth: how far from
+// each stand the truck stopped, and
 // whether the goods the stand is for are still in the arm's reach from where it really stands.
 
 #include <cstdint>
@@ -17,24 +18,21 @@
 
 #include "apple/core/pose2.hpp"
 #include "apple/eval/localized_truck.hpp"
-#include "apple/eval/truck_moves.hpp"
 #include "apple/nav/ndt_map.hpp"
-#include "apple/nav/pallet_docking.hpp"
 #include "apple/sim/scenario.hpp"
+#include "apple/skills/drive_planner.hpp"
+#include "apple/skills/stand_drive.hpp"
 #include "apple/skills/stands.hpp"
 
 namespace apple::eval {
 
 struct StandTrialConfig {
   skills::StandConfig stands;
-  TruckMoveConfig moves;
+  skills::StandDriveConfig drive;
+  skills::DrivePlannerConfig planner;
   LocalizationConfig localization;
-  nav::LineFollowerConfig line{.speed_m_s = 0.3};  // onto a stand, and from stand to stand
-  double lead_m = 2.5;              // a stand's line is entered this far before it: the line follower
-                                    // leaves 5e-4 of a lateral offset as heading error after 2.5 m
-                                    // (1 deg for 0.3 m after 1.5 m)
-  double same_line_m = 0.03;        // the next stand on a side is driven to along the last one's line when its line is this near
   double settle_s = 1.5;
+  double stand_timeout_s = 300.0;   // a move to a stand is given up after this
   // The layout: the pallet moved (uniform) from its place in the loading zone and turned; a grid of
   // rows x columns bottles at a pitch (uniform in the ranges), clipped to the deck.
   double max_pallet_offset_m = 0.3;
