@@ -162,8 +162,8 @@ int run_drive(const DriveOptions& options) {
   nlohmann::json summary = figures(result);
   summary["seed"] = options.hall.seed;
   summary["hall_size_m"] = {size.x(), size.y()};
-  summary["control_rate_hz"] = 1.0 / config.control_period_s;
-  summary["horizon_s"] = config.mpc.steps * config.mpc.step_s;
+  summary["control_rate_hz"] = 1.0 / config.drive.control_period_s;
+  summary["horizon_s"] = config.drive.mpc.steps * config.drive.mpc.step_s;
   nlohmann::json routes = nlohmann::json::array();
   std::vector<double> route_lateral(result.routes.size(), 0.0);
   std::vector<double> route_heading(result.routes.size(), 0.0);

@@ -33,7 +33,8 @@ PlannedDrive DrivePlanner::plan(const Pose2& from, const Pose2& goal, double ste
   const nav::PlannedPath plan = planner_.plan(from, goal);
   drive.plan = plan.status;
   if (plan.status != nav::PlanStatus::kFound) return drive;
-  nav::SmoothedPath smoothed = smoother_.smooth(nav::path_points(plan, set_, grid_), from, goal, steering_rad);
+  drive.lattice = nav::path_points(plan, set_, grid_);
+  nav::SmoothedPath smoothed = smoother_.smooth(drive.lattice, from, goal, steering_rad);
   drive.smooth = smoothed.status;
   drive.points = std::move(smoothed.points);
   drive.length_m = smoothed.length_m;

@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "apple/nav/timed_path.hpp"
+
 namespace apple::skills {
 
 bool GoalRegion::contains(const Pose2& goal, const Pose2& pose) const {
@@ -17,7 +19,7 @@ bool GoalRegion::contains(const Pose2& goal, const Pose2& pose) const {
 
 DriveToSkill::DriveToSkill(DrivePlanner& planner, runtime::JobRunner& jobs, const interfaces::TricycleGeometry& geometry,
                            const interfaces::TricycleLimits& limits, const DriveToConfig& config)
-    : planner_(planner), jobs_(jobs), config_(config), tracker_(geometry, limits, config.mpc), back_off_(geometry) {}
+    : planner_(planner), jobs_(jobs), config_(config), limits_(limits), tracker_(geometry, limits, config.mpc), back_off_(geometry) {}
 
 DriveToSkill::~DriveToSkill() { cancel_plan(); }
 
@@ -105,13 +107,35 @@ void DriveToSkill::planned(const TruckSkillInput& input) {
   track(input);
 }
 
+bool DriveToSkill::blocked_ahead(const TruckSkillInput& input) const {
+  const double speed = input.truck.speed_m_s;
+  const double braking_m = speed * speed / (2.0 * config_.braking_fraction * limits_.max_acceleration_m_s2);
+  return nav::distance_to_blocked(tracker_.path(), command_.progress_m, config_.lookahead_m, planner_.grid(), planner_.footprint()) <=
+         braking_m + config_.stop_margin_m;
+}
+
 void DriveToSkill::track(const TruckSkillInput& input) {
   nav::TrackStatus ended = nav::TrackStatus::kTracking;  // given up, when it stays so
-  bool drive_over = input.now_s >= give_up_s_ || input.now_s - progressed_at_s_ >= config_.stall_s;
+  bool drive_over = phase_ == Phase::kTracking && (input.now_s >= give_up_s_ || input.now_s - progressed_at_s_ >= config_.stall_s);
   if (!drive_over) {
     command_ = tracker_.command(input.T_map_base, {input.truck.speed_m_s, input.truck.steering_rad}, config_.control_period_s);
     ended = command_.status;
     drive_over = ended != nav::TrackStatus::kTracking;
+  }
+  if (!drive_over && phase_ == Phase::kTracking && blocked_ahead(input)) {
+    set_phase(Phase::kBraking, fmt::format("the path is blocked ahead: braking at {:.1f} m along", command_.progress_m));
+  }
+  if (!drive_over && phase_ == Phase::kBraking) {
+    // Braking along the path: the speed to zero, the steering the path's own where the truck is
+    // (the tracker's, which expects the profile's speed, would turn it off the path).
+    out_.drive = {0.0, tracker_.path().at_time(tracker_.path().time_at(command_.progress_m)).steering_rad};
+    if (std::abs(input.truck.speed_m_s) >= config_.mpc.stopped_m_s) return;
+    if (++result_.replans > config_.replans) {
+      return finish(false, fmt::format("the path was blocked {} times; the last at ({:.2f}, {:.2f}) m", result_.replans, input.T_map_base.x_m,
+                                       input.T_map_base.y_m));
+    }
+    backed_off_this_plan_ = false;
+    return start_plan(input);
   }
   if (!drive_over) {
     out_.drive = command_.drive;
@@ -155,7 +179,8 @@ const TruckSkillOutput& DriveToSkill::tick(const TruckSkillInput& input) {
       }
       break;
     }
-    case Phase::kTracking: track(input); break;
+    case Phase::kTracking:
+    case Phase::kBraking: track(input); break;
     case Phase::kStopping:
       if (input.now_s + 1e-9 >= stop_until_s_) decide(input);
       break;
@@ -172,6 +197,7 @@ const char* DriveToSkill::phase_name() const {
     case Phase::kPlanning: return "planning";
     case Phase::kBackingOff: return "backing_off";
     case Phase::kTracking: return "tracking";
+    case Phase::kBraking: return "braking";
     case Phase::kStopping: return "stopping";
     case Phase::kDone: return "done";
   }

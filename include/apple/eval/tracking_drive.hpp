@@ -1,8 +1,9 @@
 #pragma once
 // The tracking evaluation of `apple eval drive` (docs/nav.md, "Tracking"): in a mapped hall the
-// simulated truck drives seeded routes, each planned for the robot's outline with its arm
-// (robot_footprint, plan_queries.hpp) by the lattice planner from where the
-// localization puts it, smoothed, and tracked by the MPC at the control rate; the pose the tracker
+// simulated truck drives seeded routes with skills::DriveToSkill through executive::TruckLoop: each
+// planned for the robot's outline with its arm (robot_footprint, plan_queries.hpp) by the lattice
+// planner from where the localization puts it, smoothed, and tracked by the MPC at the control
+// rate; the pose the tracker
 // sees is NDT-MCL's (10 Hz, on the map of the mapping drive) carried forward by the wheel
 // odometry, so the plant's encoder errors and the localization's errors are both in the loop.
 // Measured against the simulator's truth: the tracking errors along the path, the end pose, and
@@ -20,31 +21,29 @@
 #include "apple/nav/mpc_tracker.hpp"
 #include "apple/nav/ndt_map.hpp"
 #include "apple/nav/path_smoother.hpp"
+#include "apple/skills/drive_planner.hpp"
+#include "apple/skills/drive_to.hpp"
 #include "apple/sim/scenario.hpp"
 
 namespace apple::eval {
 
 struct TrackingDriveConfig {
-  nav::MpcConfig mpc;
+  // One planned drive per route (the drive's own replans for a blocked path aside), given up
+  // route_margin_s after its profile's duration.
+  skills::DriveToConfig drive{.drive_margin_s = 30.0, .drives = 1};
+  skills::DrivePlannerConfig planner{.clearance_m = 0.1, .plan_budget_s = 0.2};
   LocalizationConfig localization;
-  double control_period_s = 0.02;      // 50 Hz
   int routes = 5;
   double min_route_m = 8.0;            // straight distance from the truck to a route's goal
-  double clearance_m = 0.1;            // obstacles of the planner's grid grown by this
-  double plan_budget_s = 0.2;
   double settle_s = 1.5;               // standing at the start while the localization settles
-  double route_margin_s = 30.0;        // a route is given up this long after its profile's duration
+  double end_settle_s = 0.2;           // standing after a route before its end errors are measured
   bool time_cold_solves = true;        // also solve every tick's QP cold and rebuilt, for the comparison
   // The blocked path: on route `obstacle_route` (-1: none), once the truck is obstacle_after_m
   // along, a pallet is put down across its path obstacle_ahead_m ahead (in the planner's grid, as
-  // perception would report it). Every tick the path is checked lookahead_m ahead; the truck
-  // stops when the first blocked pose is within its braking distance and stop_margin_m, replans
-  // from where it stands and drives on.
+  // perception would report it); the drive skill brakes for it and plans round it.
   int obstacle_route = -1;
   double obstacle_after_m = 3.0;
   double obstacle_ahead_m = 5.0;
-  double lookahead_m = 8.0;
-  double stop_margin_m = 0.5;
 };
 
 /// One control tick.
@@ -81,7 +80,7 @@ struct TrackingRoute {
   std::vector<nav::PathPoint> path{};     // what was tracked last (smoothed, or the lattice path)
   bool obstacle_placed = false;   // a pallet was put down on this route's path
   Pose2 obstacle{};               // its centre, its 1.2 m across the path
-  int replans = 0;                // for a blocked path
+  int replans = 0;                // for a blocked path (the drive skill's)
   bool obstacle_touched = false;  // the truth's footprint overlapped it
 };
 

@@ -28,7 +28,8 @@ struct DrivePlannerConfig {
 struct PlannedDrive {
   nav::PlanStatus plan = nav::PlanStatus::kUnreachable;
   nav::SmoothStatus smooth = nav::SmoothStatus::kNoPath;
-  std::vector<nav::PathPoint> points;  // smoothed, or the lattice path the smoother fell back to
+  std::vector<nav::PathPoint> lattice;  // the lattice path planned
+  std::vector<nav::PathPoint> points;   // smoothed, or the lattice path the smoother fell back to
   double length_m = 0.0;
 };
 
@@ -54,6 +55,7 @@ class DrivePlanner {
   [[nodiscard]] const nav::Footprint& footprint() const { return footprint_; }
   [[nodiscard]] const nav::PrimitiveSet& primitives() const { return set_; }
   [[nodiscard]] const nav::CollisionGrid& grid() const { return grid_; }
+  [[nodiscard]] const nav::LatticePlanner& lattice_planner() const { return planner_; }
 
  private:
   double clearance_m_;

@@ -4,7 +4,10 @@
 // from where it stopped when a drive ends short of the goal (stalled beside its reference after a
 // sharp turn, off its path, beside a lattice path's end), at most `drives` times. A truck that
 // stopped inside the planner's clearance cannot be planned from (kStartBlocked): it drives straight
-// ahead or back by back_off_m, whichever end is free (ahead first), and plans again.
+// ahead or back by back_off_m, whichever end is free (ahead first), and plans again. Every tick the
+// path is checked lookahead_m ahead in the planner's grid (where perception puts what it sees: a
+// pallet, a blocked aisle): when the first blocked pose comes within the braking distance and
+// stop_margin_m, the truck brakes along the path, and plans again from where it stopped.
 //
 // Ends kSucceeded when a drive arrived (nav::TrackStatus::kArrived) or the truck stands inside the
 // goal's region (when one is given: close enough for what comes next, e.g. a docking line); kFailed
@@ -34,6 +37,10 @@ struct DriveToConfig {
   int drives = 3;                  // planned drives, each from where the last stopped short
   double back_off_m = 0.5;
   LineDriveConfig back_off{.line = {.speed_m_s = 0.1}};
+  double lookahead_m = 8.0;        // the path is checked for blocked cells this far ahead,
+  double stop_margin_m = 0.5;      // and the truck brakes when the first is within its braking distance and this
+  double braking_fraction = 0.5;   // of the acceleration limit, braking for what blocks the path
+  int replans = 5;                 // plans for a blocked path, at most, per goal
 };
 
 /// Where the truck may stand and count as arrived without a drive arriving, in the goal's frame:
@@ -53,6 +60,7 @@ struct DriveToResult {
   nav::TrackStatus end = nav::TrackStatus::kNoPath;    // of the last drive (kNoPath: none driven)
   nav::SmoothStatus smooth = nav::SmoothStatus::kNoPath;  // of the last drive's path
   int drives = 0;
+  int replans = 0;                                     // for a blocked path
   bool backed_off = false;
   std::string reason;                                  // when it failed
 };
@@ -71,8 +79,12 @@ class DriveToSkill final : public TruckSkill {
   [[nodiscard]] const DriveToResult& result() const { return result_; }
   /// The path of the drive under way or the last one.
   [[nodiscard]] const PlannedDrive& planned() const { return planned_; }
-  /// The tracker's last command (its errors, progress and solve time).
+  /// The tracker's last command (its errors, progress and solve time), and the tracker itself
+  /// (its path and profile, its last QP).
   [[nodiscard]] const nav::TrackCommand& last_command() const { return command_; }
+  [[nodiscard]] const nav::MpcTracker& tracker() const { return tracker_; }
+  /// Whether a path is being tracked now (driving along it, or braking on it for a blockage).
+  [[nodiscard]] bool tracking() const { return phase_ == Phase::kTracking || phase_ == Phase::kBraking; }
 
   [[nodiscard]] const char* name() const override { return "drive_to"; }
   [[nodiscard]] const TruckSkillOutput& tick(const TruckSkillInput& input) override;
@@ -80,7 +92,7 @@ class DriveToSkill final : public TruckSkill {
   [[nodiscard]] const std::string& event() const override { return event_; }
 
  private:
-  enum class Phase : std::uint8_t { kIdle, kDeciding, kPlanning, kBackingOff, kTracking, kStopping, kDone };
+  enum class Phase : std::uint8_t { kIdle, kDeciding, kPlanning, kBackingOff, kTracking, kBraking, kStopping, kDone };
   void set_phase(Phase phase, std::string event);
   void finish(bool succeeded, std::string reason);
   void cancel_plan();
@@ -88,10 +100,13 @@ class DriveToSkill final : public TruckSkill {
   void start_plan(const TruckSkillInput& input);
   void planned(const TruckSkillInput& input);
   void track(const TruckSkillInput& input);
+  // Whether the path ahead is blocked within the braking distance at the truck's speed.
+  [[nodiscard]] bool blocked_ahead(const TruckSkillInput& input) const;
 
   DrivePlanner& planner_;
   runtime::JobRunner& jobs_;
   DriveToConfig config_;
+  interfaces::TricycleLimits limits_;
   nav::MpcTracker tracker_;
   LineDriveSkill back_off_;
   Pose2 goal_{};

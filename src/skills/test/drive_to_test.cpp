@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -98,6 +99,41 @@ TEST(DriveToSkill, BacksOutOfTheClearanceBeforePlanning) {
   skill.start({16.0, 11.0, 0.0});
   EXPECT_EQ(run_skill(skill, truck, jobs, 120.0), SkillStatus::kSucceeded) << skill.result().reason;
   EXPECT_TRUE(skill.result().backed_off);
+}
+
+TEST(DriveToSkill, BrakesForWhatBlocksItsPathAndPlansRoundIt) {
+  DrivePlanner planner = hall_planner();
+  runtime::JobRunner jobs(runtime::JobMode::kDeterministic);
+  KinematicTruck truck;
+  truck.pose = {3.0, 3.0, 0.0};
+  const Pose2 goal{17.0, 3.0, 0.0};
+  DriveToSkill skill(planner, jobs, truck.geometry, truck.limits);
+  skill.start(goal);
+  // Once it drives, a pallet is reported across its path 4 m ahead.
+  const Eigen::Vector2d pallet_half(0.4, 0.6);
+  nav::CollisionGrid contact = planner.grid();
+  std::fill(contact.blocked.begin(), contact.blocked.end(), 0);
+  bool placed = false, touched = false;
+  SkillStatus status = SkillStatus::kRunning;
+  for (int tick = 0; tick < 6000 && status == SkillStatus::kRunning; ++tick) {
+    const TruckSkillOutput& out = skill.tick(truck.input());
+    (void)jobs.run_pending();
+    status = out.status;
+    if (!placed && skill.tracking() && skill.last_command().progress_m > 1.0) {
+      const nav::TimedPath& path = skill.tracker().path();
+      const Pose2 at = path.at_time(path.time_at(skill.last_command().progress_m + 4.0)).pose;
+      planner.block(at, pallet_half);
+      nav::block_rectangle(contact, at, pallet_half);
+      placed = true;
+    }
+    truck.apply(out, 0.02);
+    touched = touched || nav::footprint_blocked(contact, planner.footprint(), truck.pose);
+  }
+  ASSERT_TRUE(placed);
+  EXPECT_EQ(status, SkillStatus::kSucceeded) << skill.result().reason;
+  EXPECT_GE(skill.result().replans, 1);
+  EXPECT_FALSE(touched) << "it stopped before the pallet and drove round it";
+  EXPECT_LT(std::hypot(truck.pose.x_m - goal.x_m, truck.pose.y_m - goal.y_m), 0.05);
 }
 
 TEST(DriveToSkill, AGoalInsideTheBlockFailsWithThePlannersStatus) {
