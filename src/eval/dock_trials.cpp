@@ -82,6 +82,7 @@ DockTrial DockTrialRunner::Impl::run(const Pose2& pallet, const Pose2& start, in
   scenario.half_pallet_on_floor = Pose2{pallet.x_m, pallet.y_m, pallet.theta_rad - std::numbers::pi};
   sim::World world(scenario);
   LocalizedTruck truck(world, map_, config_.localization, seed);
+  planner_.reset_grid();  // the hall as built: the last trial's pallet stood elsewhere
   const catalog::TruckGeometry& forks = hall_.catalog.truck;
   const interfaces::TruckInfo info = world.truck().info();
   (void)truck.loop().command_forks(forks.fork_lowest_z_m);

@@ -16,6 +16,7 @@ apple_add_test(skills_robustness_test SOURCES test/robustness_test.cpp DEPS appl
 apple_add_test(skills_default_scenario_test SOURCES test/default_scenario_test.cpp DEPS apple::skills apple::executive apple::sim)
 apple_add_test(skills_tick_allocation_test SOURCES test/tick_allocation_test.cpp
                DEPS apple::skills apple::executive apple::sim apple_allocation_counter)
+apple_add_test(skills_drive_planner_test SOURCES test/drive_planner_test.cpp DEPS apple::skills)
 # The truck skills on a kinematic truck (kinematic_truck.hpp), without the simulator.
 apple_add_test(skills_line_drive_test SOURCES test/line_drive_test.cpp DEPS apple::skills)
 apple_add_test(skills_drive_to_test SOURCES test/drive_to_test.cpp DEPS apple::skills)

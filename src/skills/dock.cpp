@@ -191,8 +191,8 @@ const TruckSkillOutput& DockSkill::tick(const TruckSkillInput& input) {
       if (found_) {
         report_.found = true;
         report_.pallet_map = compose(map_at_frame_, *found_);
-        planner_.reset_grid();
-        planner_.block(report_.pallet_map, Eigen::Vector2d(0.5 * pallet_.length_m, 0.5 * pallet_.width_m));
+        planner_.unblock(pallet_block_);
+        pallet_block_ = planner_.block(report_.pallet_map, Eigen::Vector2d(0.5 * pallet_.length_m, 0.5 * pallet_.width_m));
         approach_ = nav::approach_pose(report_.pallet_map, geometry_, config_.docking);
         drive_.start(approach_, config_.capture);
         set_phase(Phase::kApproaching, fmt::format("found at ({:.2f}, {:.2f}) m: to its approach pose", report_.pallet_map.x_m, report_.pallet_map.y_m));
@@ -270,6 +270,8 @@ const TruckSkillOutput& DockSkill::tick(const TruckSkillInput& input) {
         if (report_.load_kg < config_.min_load_fraction * pallet_.mass_kg) {
           finish(DockOutcome::kNotLifted, fmt::format("the lift felt {:.1f} kg of the pallet's {:.1f} kg", report_.load_kg, pallet_.mass_kg));
         } else {
+          planner_.unblock(pallet_block_);
+          pallet_block_ = 0;
           finish(DockOutcome::kDocked, fmt::format("lifted, {:.1f} kg on the forks", report_.load_kg));
         }
       }

@@ -3,7 +3,8 @@
 //   lower    the forks to their lowest;
 //   look     fork camera frames (the truck's own forks masked) -> perception::detect_pallet, as a
 //            job, until the pallet's short side is found (look_frames frames);
-//   approach the pallet put into the planner's grid; near its axis already (the capture region)
+//   approach the pallet put into the planner's grid (taken out again once it is on the forks; a
+//            failed dock leaves it there, where it still stands); near its axis already (the capture region)
 //            the truck stays, else DriveToSkill takes it to the approach pose in front of it;
 //   insert   nav::PalletDocking backwards along the pallet's axis at the docking speed, re-measured
 //            by the fork camera every camera_period_s (jumps rejected), in the odometry frame, to
@@ -132,6 +133,7 @@ class DockSkill final : public TruckSkill {
   Phase phase_ = Phase::kIdle;
   DockReport report_;
   Pose2 approach_{};
+  DrivePlanner::BlockId pallet_block_ = 0;  // the pallet in the planner's grid
   // Looking.
   int frames_tried_ = 0;
   double next_frame_s_ = 0.0;

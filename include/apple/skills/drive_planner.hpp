@@ -2,8 +2,8 @@
 // DrivePlanner: the truck's planning chain for one outline on one hall's grid, as the drive skills
 // use it: the lattice planner (ARA* under a time budget) and the path smoother on a collision grid
 // whose obstacles are grown by a clearance, with what perception reports (a pallet, a blocked
-// aisle) put into the grid and taken out again. Not thread-safe: one plan at a time (a skill runs
-// it as a job while the truck stands).
+// aisle) put into the grid as blocks and taken out again one by one. Not thread-safe: one plan at
+// a time (a skill runs it as a job while the truck stands), and the grid changes between plans.
 
 #include <vector>
 
@@ -43,10 +43,14 @@ class DrivePlanner {
   DrivePlanner(const DrivePlanner&) = delete;
   DrivePlanner& operator=(const DrivePlanner&) = delete;
 
-  /// Back to the hall as built.
+  /// Names one block for unblock(); 0 is none.
+  using BlockId = int;
+  /// Back to the hall as built: every block removed.
   void reset_grid();
   /// A rectangle (centre and heading, half extents) blocked, grown by the clearance.
-  void block(const Pose2& pose, const Eigen::Vector2d& half_m);
+  BlockId block(const Pose2& pose, const Eigen::Vector2d& half_m);
+  /// Removes one block (the others stay); an unknown id does nothing.
+  void unblock(BlockId id);
   /// Whether the outline at `pose` is free in the grid (clearance included).
   [[nodiscard]] bool free(const Pose2& pose) const;
   /// From `from` (the truck's steering angle `steering_rad`) to `goal`.
@@ -58,7 +62,16 @@ class DrivePlanner {
   [[nodiscard]] const nav::LatticePlanner& lattice_planner() const { return planner_; }
 
  private:
+  struct Block {
+    BlockId id = 0;
+    Pose2 pose{};
+    Eigen::Vector2d half_m = Eigen::Vector2d::Zero();
+  };
+  void grid_changed();
+
   double clearance_m_;
+  std::vector<Block> blocks_;
+  BlockId next_block_ = 1;
   nav::Footprint footprint_;
   nav::PrimitiveSet set_;
   nav::CollisionGrid hall_grid_;
