@@ -34,6 +34,7 @@ namespace {
 struct DockOptions {
   MappedHallOptions hall{.out = "dock_out"};
   int trials = 100;
+  int first_trial = 0;
 };
 
 constexpr double kDeg = 180.0 / std::numbers::pi;
@@ -172,7 +173,7 @@ int run_dock(const DockOptions& options) {
 
   const eval::DockTrialConfig config;
   const eval::DockTrialsResult result = eval::run_dock_trials(hall, mapped->mapper->map(), config, options.trials, options.hall.seed,
-                                                              [&](const std::string& line) { log->info("  {}", line); });
+                                                              [&](const std::string& line) { log->info("  {}", line); }, options.first_trial);
   nlohmann::json summary = figures(result);
   summary["seed"] = options.hall.seed;
   summary["hall_size_m"] = {size.x(), size.y()};
@@ -208,6 +209,8 @@ void add_eval_dock_command(CLI::App& eval, int& exit_code) {
   auto* cmd = eval.add_subcommand("dock", "Seeded pallet docking trials in a mapped, generated hall: find, approach, insert, lift, lower, drive out");
   add_mapped_hall_options(*cmd, options->hall, "Seed of the hall, and of the first trial (trial k: seed + k)");
   cmd->add_option("--trials", options->trials, "Trials, each with its own pallet offset and start")->check(CLI::Range(1, 10000));
+  cmd->add_option("--first-trial", options->first_trial, "Start at trial K of the seed's family (to run one trial of a run again)")
+      ->check(CLI::Range(0, 1000000));
   cmd->callback([options, &exit_code] { exit_code = run_dock(*options); });
 }
 

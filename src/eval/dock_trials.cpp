@@ -176,10 +176,10 @@ DockTrial DockTrialRunner::run(const Pose2& pallet, const Pose2& start, int inde
 }
 
 DockTrialsResult run_dock_trials(const sim::Scenario& hall, const nav::NdtMap& map, const DockTrialConfig& config, int trials, std::uint64_t seed,
-                                 const std::function<void(const std::string&)>& progress) {
+                                 const std::function<void(const std::string&)>& progress, int first_trial) {
   DockTrialRunner runner(hall, map, config);
   DockTrialsResult result;
-  for (int i = 0; i < trials; ++i) {
+  for (int i = first_trial; i < first_trial + trials; ++i) {
     const std::uint64_t trial_seed = seed + static_cast<std::uint64_t>(i);
     std::mt19937_64 rng(trial_seed);
     std::uniform_real_distribution<double> offset(-config.max_pallet_offset_m, config.max_pallet_offset_m);

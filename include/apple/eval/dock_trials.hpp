@@ -109,10 +109,12 @@ class DockTrialRunner {
   std::unique_ptr<Impl> impl_;
 };
 
-/// `trials` seeded trials (seeds seed, seed + 1, ...) in a World of `hall` (a generated warehouse,
-/// its loading zone free) localized in `map` (the hall's frame). `progress` gets a line per trial.
-/// Throws std::invalid_argument for a hall without a loading zone or a catalogue without eur_half.
+/// `trials` seeded trials (trial k: seed + k, from k = first_trial: any trial of a run can be run
+/// again alone) in a World of `hall` (a generated warehouse, its loading zone free) localized in
+/// `map` (the hall's frame). `progress` gets a line per trial. Throws std::invalid_argument for a
+/// hall without a loading zone or a catalogue without eur_half.
 [[nodiscard]] DockTrialsResult run_dock_trials(const sim::Scenario& hall, const nav::NdtMap& map, const DockTrialConfig& config, int trials,
-                                               std::uint64_t seed, const std::function<void(const std::string&)>& progress = {});
+                                               std::uint64_t seed, const std::function<void(const std::string&)>& progress = {},
+                                               int first_trial = 0);
 
 }  // namespace apple::eval
