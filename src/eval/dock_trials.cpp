@@ -49,8 +49,10 @@ class DockTrialRunner::Impl {
   DockTrial run(const Pose2& pallet, const Pose2& start, int index, std::uint64_t seed, std::vector<DockSample>& samples);
 
  private:
-  // Steps `skill` until it ends or `timeout_s` passes, calling `watch` after every step.
-  static executive::LoopStatus run_skill(LocalizedTruck& truck, skills::TruckSkill& skill, double timeout_s, const std::function<void()>& watch);
+  // Steps `skill` until it ends or `timeout_s` passes, calling `watch` after every step with the
+  // truth at that step's tick.
+  static executive::LoopStatus run_skill(LocalizedTruck& truck, skills::TruckSkill& skill, double timeout_s,
+                                         const std::function<void(const Pose2&)>& watch);
 
   const sim::Scenario& hall_;
   const nav::NdtMap& map_;
@@ -59,12 +61,13 @@ class DockTrialRunner::Impl {
 };
 
 executive::LoopStatus DockTrialRunner::Impl::run_skill(LocalizedTruck& truck, skills::TruckSkill& skill, double timeout_s,
-                                                       const std::function<void()>& watch) {
+                                                       const std::function<void(const Pose2&)>& watch) {
   const double until = truck.time_s() + timeout_s;
   executive::LoopStatus status = executive::LoopStatus::kRunning;
   while (status == executive::LoopStatus::kRunning && truck.time_s() < until) {
+    const Pose2 truth = truck.truth();
     status = truck.loop().step(skill);
-    watch();
+    watch(truth);
   }
   if (status == executive::LoopStatus::kDriverFault) throw std::runtime_error(fmt::format("dock trial: {}", truck.loop().error()));
   return status;
@@ -98,12 +101,12 @@ DockTrial DockTrialRunner::Impl::run(const Pose2& pallet, const Pose2& start, in
   bool was_inserting = false, lifting_seen = false;
   int attempt_seen = 0;
   double inserting_since = 0.0;
-  const executive::LoopStatus docked = run_skill(truck, dock, config_.dock_timeout_s, [&] {
+  const executive::LoopStatus docked = run_skill(truck, dock, config_.dock_timeout_s, [&](const Pose2& truth) {
     if (dock.inserting() && dock.report().attempts != attempt_seen) {
       attempt_seen = dock.report().attempts;
       inserting_since = truck.time_s();
       if (attempt_seen == 1) {
-        const Pose2 off_line = relative_pose(nav::approach_pose(pallet, geometry, config_.dock.docking), truck.truth());
+        const Pose2 off_line = relative_pose(nav::approach_pose(pallet, geometry, config_.dock.docking), truth);
         trial.approach_error_m = off_line.y_m;
         trial.approach_error_rad = wrap_angle(off_line.theta_rad);
         before = pallet_truth(world);
@@ -111,7 +114,7 @@ DockTrial DockTrialRunner::Impl::run(const Pose2& pallet, const Pose2& start, in
     }
     if (dock.inserting() || was_inserting) {
       const nav::DockCommand& c = dock.last_command();
-      const Pose2 truth_error = relative_pose(true_docked, truck.truth());
+      const Pose2 truth_error = relative_pose(true_docked, truth);
       samples.push_back({.trial = index, .t_s = truck.time_s() - inserting_since, .remaining_m = c.remaining_m, .lateral_m = c.lateral_m,
                          .true_lateral_m = truth_error.y_m, .true_heading_rad = wrap_angle(truth_error.theta_rad),
                          .speed_m_s = truck.state().speed_m_s});
@@ -156,7 +159,7 @@ DockTrial DockTrialRunner::Impl::run(const Pose2& pallet, const Pose2& start, in
   drop.start();
   Pose2 lowered = pallet_truth(world);
   bool lowered_seen = false;
-  (void)run_skill(truck, drop, config_.drop_timeout_s, [&] {
+  (void)run_skill(truck, drop, config_.drop_timeout_s, [&](const Pose2&) {
     if (drop.driving_out() && !lowered_seen) {
       lowered_seen = true;
       lowered = pallet_truth(world);

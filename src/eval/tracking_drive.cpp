@@ -57,7 +57,10 @@ TrackingDriveResult run_tracking_drive(const sim::Scenario& hall, const nav::Ndt
     bool first_path = true;
     executive::LoopStatus status = executive::LoopStatus::kRunning;
     while (status == executive::LoopStatus::kRunning) {
+      // The truth at the tick (the step ticks the skill first, then lets the control period pass).
+      const Pose2 truth = localized.truth();
       status = localized.loop().step(drive);
+      if (nav::footprint_blocked(contact, planner.footprint(), localized.truth())) route.obstacle_touched = true;
       if (!drive.tracking()) continue;
       const nav::TimedPath& path = drive.tracker().path();
       const nav::TrackCommand& c = drive.last_command();
@@ -76,8 +79,6 @@ TrackingDriveResult run_tracking_drive(const sim::Scenario& hall, const nav::Ndt
         route.obstacle_placed = true;
         say(fmt::format("route {}: a pallet put down on the path {:.1f} m ahead", r, config.obstacle_ahead_m));
       }
-      const Pose2 truth = localized.truth();
-      if (nav::footprint_blocked(contact, planner.footprint(), truth)) route.obstacle_touched = true;
       TrackingSample sample{.route = r, .t_s = localized.time_s(), .truth = truth, .estimate = localized.loop().input().T_map_base};
       const nav::TimedPath::Offset offset = path.offset_of(truth, c.progress_m, 0.5, &path.segments()[static_cast<std::size_t>(c.segment)]);
       sample.lateral_m = offset.lateral_m;
