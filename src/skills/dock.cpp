@@ -261,12 +261,19 @@ const TruckSkillOutput& DockSkill::tick(const TruckSkillInput& input) {
       if (phase_until_s_ < 0.0) {
         if (std::abs(input.truck.fork_height_m - forks.fork_top_z_m) <= config_.fork_tolerance_m) {
           phase_until_s_ = input.now_s + config_.lift_settle_s;
+          load_sum_kg_ = 0.0;
+          load_samples_ = 0;
         } else if (forks_late(input, forks.fork_top_z_m)) {
           finish(DockOutcome::kForkFault, fmt::format("the forks stayed at {:.3f} m, commanded up to {:.3f} m", input.truck.fork_height_m,
                                                       forks.fork_top_z_m));
         }
-      } else if (input.now_s + 1e-9 >= phase_until_s_) {
-        report_.load_kg = input.truck.fork_load_kg;
+      } else {
+        // The load averaged over the settle: the pallet bounces on the forks as they stop, and
+        // one reading can fall into a bounce (0 kg while it is in the air).
+        load_sum_kg_ += input.truck.fork_load_kg;
+        ++load_samples_;
+        if (input.now_s + 1e-9 < phase_until_s_) break;
+        report_.load_kg = load_sum_kg_ / static_cast<double>(load_samples_);
         if (report_.load_kg < config_.min_load_fraction * pallet_.mass_kg) {
           finish(DockOutcome::kNotLifted, fmt::format("the lift felt {:.1f} kg of the pallet's {:.1f} kg", report_.load_kg, pallet_.mass_kg));
         } else {

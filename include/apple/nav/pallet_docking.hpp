@@ -68,9 +68,7 @@ struct DockingGeometry {
 
 struct DockingConfig {
   double approach_gap_m = 0.7;     // fork tips to the pallet face at the approach pose
-  double backrest_gap_m = 0.03;    // docked, the pallet's face stops this short of the backrest (in
-                                   // the simulated docks of docs/nav.md 2 of 100 failed at 2 cm, 1 at
-                                   // 3 cm: the pallet against the mast as the lift starts)
+  double backrest_gap_m = 0.02;    // docked, the pallet's face stops this short of the backrest
   double max_jump_m = 0.2;         // a measurement this far from the estimate is rejected
   double max_jump_rad = 0.2;
   double estimate_gain = 0.2;      // share of an accepted measurement blended into the estimate

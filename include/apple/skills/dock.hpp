@@ -10,7 +10,7 @@
 //            by the fork camera every camera_period_s (jumps rejected), in the odometry frame, to
 //            the docked pose; a pocket it would miss stops it short, and it drives out to the
 //            approach pose and tries again (attempts);
-//   lift     the forks to the carrying height, the load felt by the lift.
+//   lift     the forks to the carrying height, the load felt by the lift (averaged over a settle).
 // Ends kSucceeded with the pallet lifted, or kFailed with an outcome and a reason.
 
 #include <cstdint>
@@ -47,7 +47,7 @@ struct DockConfig {
   double stop_s = 0.5;               // standing after an insertion
   double fork_tolerance_m = 0.005;   // the forks count as at their height within this,
   double fork_margin_s = 2.0;        // and must get there this long after the lift speed would
-  double lift_settle_s = 0.5;        // standing with the forks up before the load is read
+  double lift_settle_s = 0.5;        // standing with the forks up, the load averaged over it
   double min_load_fraction = 0.8;    // of the pallet's mass the lift must feel
 };
 
@@ -148,6 +148,8 @@ class DockSkill final : public TruckSkill {
   // Inserting, lifting.
   double phase_until_s_ = 0.0;
   double fork_deadline_s_ = -1.0;
+  double load_sum_kg_ = 0.0;   // the lift's readings over the settle
+  int load_samples_ = 0;
   double inserting_since_s_ = 0.0;
   nav::DockCommand command_;
   TruckSkillOutput out_;
