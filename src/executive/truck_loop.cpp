@@ -80,8 +80,11 @@ LoopStatus TruckLoop::act(const skills::TruckSkillOutput& output) {
   if (output.fork_height_m) {
     if (const LoopStatus status = command_forks(*output.fork_height_m); status != LoopStatus::kRunning) return status;
   }
-  const double next_tick = state_.stamp_s + config_.control_period_s;
-  while (state_.stamp_s + kTimeEpsilon_s < next_tick) {
+  return advance_until(state_.stamp_s + config_.control_period_s);
+}
+
+LoopStatus TruckLoop::advance_until(double stamp_s) {
+  while (state_.stamp_s + kTimeEpsilon_s < stamp_s) {
     if (const LoopStatus status = advance(); status != LoopStatus::kRunning) return status;
   }
   return LoopStatus::kRunning;
@@ -112,11 +115,7 @@ LoopStatus TruckLoop::hold(double seconds) {
   if (const auto status = drivers_.truck.command(skills::stop_command(state_)); status != interfaces::TruckStatus::kOk) {
     return fault(fmt::format("truck command (stop): {}", interfaces::to_string(status)));
   }
-  const double until = state_.stamp_s + seconds;
-  while (state_.stamp_s + kTimeEpsilon_s < until) {
-    if (const LoopStatus status = advance(); status != LoopStatus::kRunning) return status;
-  }
-  return LoopStatus::kRunning;
+  return advance_until(state_.stamp_s + seconds);
 }
 
 LoopStatus TruckLoop::command_forks(double height_m) {

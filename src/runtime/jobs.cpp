@@ -183,6 +183,12 @@ JobState JobRunner::wait(JobId id) {
   return state;
 }
 
+void JobRunner::cancel_and_release(JobId id) {
+  cancel(id);
+  (void)wait(id);
+  release(id);
+}
+
 std::vector<JobTiming> JobRunner::timings() const {
   std::lock_guard lock(shared_->mutex);
   return shared_->timings;

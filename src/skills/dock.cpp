@@ -59,9 +59,7 @@ DockSkill::~DockSkill() { cancel_detection(); }
 
 void DockSkill::cancel_detection() {
   if (!job_) return;
-  jobs_.cancel(*job_);
-  (void)jobs_.wait(*job_);
-  jobs_.release(*job_);
+  jobs_.cancel_and_release(*job_);
   job_.reset();
 }
 

@@ -25,9 +25,7 @@ DriveToSkill::~DriveToSkill() { cancel_plan(); }
 
 void DriveToSkill::cancel_plan() {
   if (!job_) return;
-  jobs_.cancel(*job_);
-  (void)jobs_.wait(*job_);
-  jobs_.release(*job_);
+  jobs_.cancel_and_release(*job_);
   job_.reset();
 }
 

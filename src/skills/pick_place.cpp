@@ -94,11 +94,7 @@ PickPlaceSkill::PickPlaceSkill(const robot::Model& model, const catalog::Catalog
 
 PickPlaceSkill::~PickPlaceSkill() {
   // The planning job reads this skill's members: it must end before they go.
-  if (planning_) {
-    jobs_.cancel(*planning_);
-    (void)jobs_.wait(*planning_);
-    jobs_.release(*planning_);
-  }
+  if (planning_) jobs_.cancel_and_release(*planning_);
 }
 
 const Eigen::Isometry3d& PickPlaceSkill::T_base_palm(const JointVector& q) {

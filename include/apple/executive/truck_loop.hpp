@@ -69,6 +69,8 @@ class TruckLoop {
   [[nodiscard]] const std::string& error() const { return error_; }
 
  private:
+  // Driver periods until the truck's stamp reaches `stamp_s`.
+  LoopStatus advance_until(double stamp_s);
   LoopStatus sense();
   LoopStatus act(const skills::TruckSkillOutput& output);
   LoopStatus fault(std::string message);

@@ -136,6 +136,10 @@ class JobRunner {
   /// worker reaches that job in the queue. Thread-safe.
   JobState wait(JobId id);
 
+  /// cancel, wait and release in one: for the owner of job `id` going away or starting over, whose
+  /// storage the job may still be writing. Blocks like wait(): never from a tick that must not wait.
+  void cancel_and_release(JobId id);
+
   /// Every job that ran, in finish order since construction (a job cancelled while queued never ran
   /// and is not listed; the list grows by one entry per job). A snapshot copy; thread-safe; allocates.
   [[nodiscard]] std::vector<JobTiming> timings() const;

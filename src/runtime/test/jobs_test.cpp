@@ -121,6 +121,19 @@ TEST(JobRunnerDeterministic, CancelledQueuedJobNeverRuns) {
   EXPECT_EQ(runner.poll(other), JobState::kDone);
 }
 
+TEST(JobRunnerDeterministic, CancelAndReleaseEndsAQueuedJobUnrunAndFreesItsSlot) {
+  JobRunner runner(JobMode::kDeterministic, 1);
+  bool ran = false;
+  const JobId id = runner.start("queued", [&](const CancelToken&) { ran = true; });
+  runner.cancel_and_release(id);
+  EXPECT_FALSE(ran);
+  EXPECT_EQ(runner.poll(id), JobState::kNone);
+  // The one slot is free again.
+  const JobId next = runner.start("next", [&](const CancelToken&) { ran = true; });
+  EXPECT_EQ(runner.wait(next), JobState::kDone);
+  EXPECT_TRUE(ran);
+}
+
 TEST(JobRunnerDeterministic, CancelWhileRunningReachesTheTokenAndEndsCancelled) {
   JobRunner runner(JobMode::kDeterministic);
   JobId self;
