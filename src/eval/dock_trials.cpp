@@ -36,11 +36,13 @@ class DockTrialRunner::Impl {
       : hall_(hall), map_(map), config_(config), planner_(hall_drive_planner(hall, config.planner)) {
     const catalog::PalletGeometry& half = hall.catalog.pallet(config.dock.pallet);
     const nav::DockingGeometry geometry = skills::docking_geometry(hall.catalog.truck, half);
-    // The nominal place: near the loading zone's west end, the forks entering from the east.
+    // The nominal place: near the loading zone's west end, the forks entering from the east, with
+    // room behind the pallet for the fork tips, which reach past it.
     const auto loading = std::find_if(hall.zones.begin(), hall.zones.end(), [](const sim::ZoneSpec& z) { return z.name == "loading"; });
     if (loading == hall.zones.end()) throw std::invalid_argument(fmt::format("dock trials: scenario '{}' has no loading zone", hall.name));
-    nominal_ = {loading->min_m.x() + 0.5 * half.length_m + config.max_pallet_offset_m + 0.4, 0.5 * (loading->min_m.y() + loading->max_m.y()),
-                std::numbers::pi};
+    const double tips_past_pallet_m = geometry.fork_length_m - geometry.pallet_depth_m - config.dock.docking.backrest_gap_m;
+    nominal_ = {loading->min_m.x() + 0.5 * half.length_m + config.max_pallet_offset_m + tips_past_pallet_m + config.planner.clearance_m + 0.3,
+                0.5 * (loading->min_m.y() + loading->max_m.y()), std::numbers::pi};
     look_pose_ = compose(nav::approach_pose(nominal_, geometry, config.dock.docking), {config.look_back_m, 0.0, 0.0});
   }
 

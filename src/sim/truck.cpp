@@ -8,8 +8,9 @@
 // 3. that real motion moves a target pose (exact arcs of the tricycle), and a servo on the planar
 //    joints pulls the body onto it within the traction limits: blocked by a wall the truck stops,
 //    its target held where it is, and the wheel spins on.
-// The forks follow their command at the lift speed through a stiff servo with integral action, so
-// they hold their height under a load, which the lift reports like a pressure sensor would.
+// The forks follow their command, ramped within the lift's speed and acceleration, through a stiff
+// servo with integral action, so they hold their height under a load, which the lift reports like
+// a pressure sensor would.
 
 #include <fmt/core.h>
 
@@ -33,8 +34,21 @@ int joint_id(const mjModel* m, const char* name) {
 
 double quantised(double value, double step) { return step > 0.0 ? step * std::round(value / step) : value; }
 
-// Moves `value` towards `goal` by at most `step`.
-double approach(double value, double goal, double step) { return value + std::clamp(goal - value, -step, step); }
+// One step of a set-point moving to `goal` within `max_rate` and `max_accel`: it ramps up, cruises,
+// and brakes so as to stop on the goal. A lift that stopped dead at its target would jolt its load.
+void ramp_towards(double goal, double max_rate, double max_accel, double dt, double& value, double& rate) {
+  const double error = goal - value;
+  const double stopping_rate = std::sqrt(2.0 * max_accel * std::abs(error));
+  const double wanted = std::copysign(std::min(max_rate, stopping_rate), error);
+  rate += std::clamp(wanted - rate, -max_accel * dt, max_accel * dt);
+  const double step = rate * dt;
+  if (step * error >= 0.0 && std::abs(step) >= std::abs(error)) {  // arrives within this step, at most 2 a dt fast
+    value = goal;
+    rate = 0.0;
+    return;
+  }
+  value += step;
+}
 
 }  // namespace
 
@@ -111,15 +125,15 @@ void World::Impl::control_truck() {
   }
   const interfaces::ForkRange& forks = truck.info.forks;
   const double lift_wn = 2.0 * std::numbers::pi * cfg.lift_bandwidth_hz;
-  const double fork_before_m = truck.fork_target_m;
-  truck.fork_target_m = approach(truck.fork_target_m, truck.fork_command_m, forks.speed_m_s * dt);
+  const double fork_rate_before_m_s = truck.fork_rate_m_s;
+  ramp_towards(truck.fork_command_m, forks.speed_m_s, cfg.lift_accel_m_s2, dt, truck.fork_target_m, truck.fork_rate_m_s);
   const double fork_error_m = truck.fork_target_m - (scenario.catalog.truck.fork_top_z_m + d->qpos[truck.lift_qpos]);
   truck.lift_integral_m_s += fork_error_m * dt;
-  // A triple pole at -lift_wn: proportional 3 wn^2, derivative 3 wn, integral wn^3.
+  // The set-point's acceleration fed forward, and a triple pole at -lift_wn: proportional 3 wn^2,
+  // derivative 3 wn, integral wn^3.
   accel_nv[static_cast<std::size_t>(truck.lift_dof)] =
-      3.0 * lift_wn * lift_wn * fork_error_m +
-      3.0 * lift_wn * ((truck.fork_target_m - fork_before_m) / dt - d->qvel[truck.lift_dof]) +
-      lift_wn * lift_wn * lift_wn * truck.lift_integral_m_s;
+      (truck.fork_rate_m_s - fork_rate_before_m_s) / dt + 3.0 * lift_wn * lift_wn * fork_error_m +
+      3.0 * lift_wn * (truck.fork_rate_m_s - d->qvel[truck.lift_dof]) + lift_wn * lift_wn * lift_wn * truck.lift_integral_m_s;
   mj_mulM(m, d, force_nv.data(), accel_nv.data());
 
   std::array<double, 3> force{};

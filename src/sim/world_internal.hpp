@@ -184,7 +184,8 @@ struct TruckPlant {
   double wheel_angle_rad = 0.0;                // the drive wheel's true accumulated rotation
   Pose2 target;                                // where the wheels have really taken the truck: the servo's goal
   double fork_command_m = 0.0;
-  double fork_target_m = 0.0;                  // ramped towards the command at the lift speed
+  double fork_target_m = 0.0;                  // ramped towards the command within the lift's speed and ramp
+  double fork_rate_m_s = 0.0;                  // the set-point's rate
   double lift_integral_m_s = 0.0;
   double load_kg = 0.0;
 };

@@ -33,6 +33,7 @@ const char* to_string(DockOutcome outcome) {
     case DockOutcome::kTimeout: return "timeout";
     case DockOutcome::kNotLifted: return "not_lifted";
     case DockOutcome::kForkFault: return "fork_fault";
+    case DockOutcome::kObstructed: return "obstructed";
   }
   return "unknown";
 }
@@ -134,6 +135,20 @@ bool DockSkill::look(const TruckSkillInput& input) {
   return false;
 }
 
+std::optional<Pose2> DockSkill::insertion_obstructed_at(const Pose2& pallet_map) const {
+  const Pose2 approach = nav::approach_pose(pallet_map, geometry_, config_.docking);
+  const Pose2 docked = nav::docked_pose(pallet_map, geometry_, config_.docking);
+  constexpr double kStep_m = 0.05;
+  const double length_m = std::hypot(docked.x_m - approach.x_m, docked.y_m - approach.y_m);
+  const int steps = static_cast<int>(std::ceil(length_m / kStep_m));
+  for (int i = 0; i <= steps; ++i) {
+    const double s = steps == 0 ? 1.0 : static_cast<double>(i) / steps;
+    const Pose2 pose{approach.x_m + s * (docked.x_m - approach.x_m), approach.y_m + s * (docked.y_m - approach.y_m), docked.theta_rad};
+    if (!planner_.free(pose)) return pose;
+  }
+  return std::nullopt;
+}
+
 void DockSkill::begin_insertion(const TruckSkillInput& input) {
   ++report_.attempts;
   ++report_.measurements;
@@ -190,6 +205,16 @@ const TruckSkillOutput& DockSkill::tick(const TruckSkillInput& input) {
         report_.found = true;
         report_.pallet_map = compose(map_at_frame_, *found_);
         planner_.unblock(pallet_block_);
+        pallet_block_ = 0;
+        if (const std::optional<Pose2> stuck = insertion_obstructed_at(report_.pallet_map)) {
+          const Pose2 docked = nav::docked_pose(report_.pallet_map, geometry_, config_.docking);
+          finish(DockOutcome::kObstructed,
+                 fmt::format("found at ({:.2f}, {:.2f}) m, but driven in {:.2f} m short of docked the truck would meet an obstacle "
+                             "of the grid (within its {:.2f} m clearance): the fork tips reach {:.2f} m past the pallet",
+                             report_.pallet_map.x_m, report_.pallet_map.y_m, std::hypot(stuck->x_m - docked.x_m, stuck->y_m - docked.y_m), planner_.clearance_m(),
+                             geometry_.fork_length_m - geometry_.pallet_depth_m - config_.docking.backrest_gap_m));
+          break;
+        }
         pallet_block_ = planner_.block(report_.pallet_map, Eigen::Vector2d(0.5 * pallet_.length_m, 0.5 * pallet_.width_m));
         approach_ = nav::approach_pose(report_.pallet_map, geometry_, config_.docking);
         drive_.start(approach_, config_.capture);

@@ -85,6 +85,7 @@ struct TruckModelConfig {
   double max_traction_force_N = 4000.0;       // ASSUMED: beyond it the wheels slide (the truck is blocked)
   double max_traction_torque_N_m = 4000.0;    // ASSUMED
   double lift_bandwidth_hz = 10.0;            // the fork lift's servo
+  double lift_accel_m_s2 = 0.5;               // ASSUMED: the lift valve's ramp into and out of the lift speed
 
   /// Encoders that tell the truth: no slip, scale error, offset or quantisation.
   [[nodiscard]] static TruckModelConfig ideal() {

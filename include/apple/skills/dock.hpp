@@ -2,7 +2,8 @@
 // DockSkill: picks up a pallet with the forks (docs/nav.md, "Docking"), on the truck's own sensors:
 //   lower    the forks to their lowest;
 //   look     fork camera frames (the truck's own forks masked) -> perception::detect_pallet, as a
-//            job, until the pallet's short side is found (look_frames frames);
+//            job, until the pallet's short side is found (look_frames frames); the insertion's
+//            line checked free in the planner's grid, the pallet left out;
 //   approach the pallet put into the planner's grid (taken out again once it is on the forks; a
 //            failed dock leaves it there, where it still stands); near its axis already (the capture region)
 //            the truck stays, else DriveToSkill takes it to the approach pose in front of it;
@@ -60,6 +61,8 @@ enum class DockOutcome : std::uint8_t {
   kTimeout,         ///< the insertion did not end in insert_timeout_s
   kNotLifted,       ///< the lift did not feel the pallet
   kForkFault,       ///< the forks did not reach a commanded height in time
+  kObstructed,      ///< the truck's outline, driven in to the docked pose, would meet an obstacle of the
+                    ///< grid (the fork tips, longer than the pallet, reach past it: a wall behind it)
 };
 [[nodiscard]] const char* to_string(DockOutcome outcome);
 
@@ -118,6 +121,9 @@ class DockSkill final : public TruckSkill {
   // Whether the forks, commanded to `height_m` when the phase began, are past their time.
   bool forks_late(const TruckSkillInput& input, double height_m);
   void begin_look(Phase phase, const TruckSkillInput& input, std::string event);
+  // The first pose from the approach pose in to the docked pose of `pallet_map` at which the
+  // planner's outline meets its grid, if any (the pallet itself must not be blocked).
+  [[nodiscard]] std::optional<Pose2> insertion_obstructed_at(const Pose2& pallet_map) const;
   void begin_insertion(const TruckSkillInput& input);
   void after_insertion(const TruckSkillInput& input);
 

@@ -57,6 +57,7 @@ class DrivePlanner {
   [[nodiscard]] PlannedDrive plan(const Pose2& from, const Pose2& goal, double steering_rad);
 
   [[nodiscard]] const nav::Footprint& footprint() const { return footprint_; }
+  [[nodiscard]] double clearance_m() const { return clearance_m_; }
   [[nodiscard]] const nav::PrimitiveSet& primitives() const { return set_; }
   [[nodiscard]] const nav::CollisionGrid& grid() const { return grid_; }
   [[nodiscard]] const nav::LatticePlanner& lattice_planner() const { return planner_; }

@@ -29,7 +29,7 @@
 namespace apple::skills {
 
 struct DriveToConfig {
-  nav::MpcConfig mpc;
+  nav::MpcConfig mpc{};
   double control_period_s = 0.02;  // the loop's, the MPC's prediction step
   double drive_margin_s = 20.0;    // a drive is given up this long after its profile's duration,
   double stall_s = 4.0;            // or when it has not got 1 cm farther along its path in this long

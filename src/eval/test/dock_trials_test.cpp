@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -43,8 +44,9 @@ TEST(DockTrials, TheForksGoInCentredAndThePalletComesOutWhereItWasLowered) {
 }
 
 // Far off the pallet's axis the approach is planned and driven first; looking away from it, the
-// truck gives up after its frames with a reason.
-TEST(DockTrials, PlansAnApproachFromOffTheAxisAndGivesUpOnAPalletItCannotSee) {
+// truck gives up after its frames with a reason; with the hall's wall closer behind the pallet than
+// the fork tips reach past it, it does not drive in.
+TEST(DockTrials, PlansAnApproachFromOffTheAxisAndGivesUpOnAPalletItCannotSeeOrCannotEnter) {
   const DockTrialConfig config;
   DockTrialRunner runner(mapped_hall().hall, mapped_hall().map(), config);
   std::vector<DockSample> samples;
@@ -59,6 +61,17 @@ TEST(DockTrials, PlansAnApproachFromOffTheAxisAndGivesUpOnAPalletItCannotSee) {
   EXPECT_EQ(blind.outcome, DockOutcome::kPalletNotFound);
   EXPECT_NE(blind.reason.find("did not find"), std::string::npos) << blind.reason;
   EXPECT_EQ(blind.attempts, 0);
+
+  const sim::Scenario& hall = mapped_hall().hall;
+  const auto loading = std::find_if(hall.zones.begin(), hall.zones.end(), [](const sim::ZoneSpec& z) { return z.name == "loading"; });
+  ASSERT_NE(loading, hall.zones.end());
+  const double length_m = hall.catalog.pallet(config.dock.pallet).length_m;
+  const Pose2 at_wall{loading->min_m.x() + 0.5 * length_m + 0.1, pallet.y_m, pallet.theta_rad};  // its far edge 0.2 m from the wall
+  const double closer_m = pallet.x_m - at_wall.x_m;
+  const DockTrial walled = runner.run(at_wall, compose(runner.look_pose(), {-closer_m, 0.0, 0.0}), 2, 23, samples);
+  EXPECT_EQ(walled.outcome, DockOutcome::kObstructed) << to_string(walled.outcome) << ": " << walled.reason;
+  EXPECT_NE(walled.reason.find("fork tips"), std::string::npos) << walled.reason;
+  EXPECT_EQ(walled.attempts, 0);
 }
 
 }  // namespace

@@ -1,6 +1,6 @@
 // The simulated truck's physics: it moves as its encoders say when they tell the truth, deviates
 // from them as configured when they do not, carries a pallet by friction, leaves it behind when the
-// forks are lowered, and stops at a wall.
+// forks are lowered, lifts it without shifting it, and stops at a wall.
 
 #include <gtest/gtest.h>
 
@@ -170,6 +170,37 @@ TEST(SimTruck, LowersThePalletAndDrivesOutOfIt) {
   drive(world, odometry, 1.0);
   EXPECT_GT(truth(world).x_m, 1.5);
   EXPECT_LT((world.T_world_body("half_pallet").translation() - T_world_pallet.translation()).norm(), 0.01);
+}
+
+// The lift ramps into and out of its speed (the servo overshoots it by a few per cent when the
+// load lands on the forks), and its strokes leave the pallet where it sits on them.
+TEST(SimTruck, LiftsAndLowersThePalletWithoutShiftingIt) {
+  World world(open_hall(true));
+  nav::WheelOdometry odometry = start_odometry(world);
+  const interfaces::TruckInfo info = world.truck().info();
+  drive(world, odometry, 0.5);  // settle onto the forks
+  const Eigen::Isometry3d T_base_pallet_before = world.T_world_base().inverse() * world.T_world_body("half_pallet");
+  interfaces::TruckState state;
+  ASSERT_EQ(world.truck().read(state), interfaces::TruckStatus::kOk);
+  const double carrying_m = state.fork_height_m;
+  double fastest_m_s = 0.0;
+  for (int cycle = 0; cycle < 3; ++cycle) {
+    for (const double height_m : {info.forks.lowest_m, carrying_m, info.forks.highest_m, carrying_m}) {
+      ASSERT_EQ(world.truck().command_forks(height_m), interfaces::TruckStatus::kOk);
+      const auto steps = static_cast<int>(std::lround(3.0 / world.timestep_s()));
+      for (int i = 0; i < steps; ++i) {
+        const double before_m = state.fork_height_m;
+        world.step();
+        ASSERT_EQ(world.truck().read(state), interfaces::TruckStatus::kOk);
+        fastest_m_s = std::max(fastest_m_s, std::abs(state.fork_height_m - before_m) / world.timestep_s());
+      }
+      EXPECT_NEAR(state.fork_height_m, height_m, 2e-3);
+    }
+  }
+  EXPECT_LT(fastest_m_s, 1.1 * info.forks.speed_m_s);
+  const Eigen::Isometry3d T_base_pallet = world.T_world_base().inverse() * world.T_world_body("half_pallet");
+  EXPECT_LT((T_base_pallet.translation() - T_base_pallet_before.translation()).norm(), 3e-3);
+  EXPECT_LT(Eigen::AngleAxisd(T_base_pallet.linear() * T_base_pallet_before.linear().transpose()).angle(), 0.01);
 }
 
 TEST(SimTruck, StopsAtAWallWhileItsWheelSpins) {
