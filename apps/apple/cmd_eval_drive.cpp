@@ -46,6 +46,8 @@ constexpr double kDeg = 180.0 / std::numbers::pi;
 nlohmann::json figures(const eval::TrackingDriveResult& r) {
   std::vector<double> lateral_cm;
   std::vector<double> heading_deg;
+  std::vector<double> tracker_lateral_cm;
+  std::vector<double> tracker_heading_deg;
   std::vector<double> moving_lateral_cm;
   std::vector<double> warm_ms;
   std::vector<double> cold_ms;
@@ -65,6 +67,8 @@ nlohmann::json figures(const eval::TrackingDriveResult& r) {
     if (std::abs(s.reference_speed_m_s) < kNormalSpeed_m_s) continue;
     lateral_cm.push_back(100.0 * std::abs(s.lateral_m));
     heading_deg.push_back(kDeg * std::abs(s.heading_rad));
+    tracker_lateral_cm.push_back(100.0 * std::abs(s.tracker_lateral_m));
+    tracker_heading_deg.push_back(kDeg * std::abs(s.tracker_heading_rad));
   }
   std::map<std::string, int> ends;
   std::vector<double> end_cm;
@@ -91,6 +95,10 @@ nlohmann::json figures(const eval::TrackingDriveResult& r) {
           {"heading_deg_median", percentile(heading_deg, 0.5)},
           {"heading_deg_p95", percentile(heading_deg, 0.95)},
           {"heading_deg_max", max_of(heading_deg)},
+          {"tracker_lateral_cm_p95", percentile(tracker_lateral_cm, 0.95)},
+          {"tracker_lateral_cm_max", max_of(tracker_lateral_cm)},
+          {"tracker_heading_deg_p95", percentile(tracker_heading_deg, 0.95)},
+          {"tracker_heading_deg_max", max_of(tracker_heading_deg)},
           {"moving_lateral_cm_max", max_of(moving_lateral_cm)},
           {"end_position_cm_median", percentile(end_cm, 0.5)},
           {"end_position_cm_max", max_of(end_cm)},
@@ -127,6 +135,7 @@ void write_pictures(const std::filesystem::path& out, const sim::Scenario& hall,
   plot::Series lateral{.name = "lateral error, truth against the path [cm]"};
   plot::Series localization{.name = "localization error [cm]"};
   plot::Series heading{.name = "heading error, truth against the path [deg]"};
+  plot::Series tracker_heading{.name = "heading error, estimate against the path: the tracker's view [deg]"};
   for (const eval::TrackingSample& s : r.samples) {
     if (s.route != route) {
       gap(driven);
@@ -136,6 +145,7 @@ void write_pictures(const std::filesystem::path& out, const sim::Scenario& hall,
     append(lateral, s.t_s, 100.0 * s.lateral_m);
     append(localization, s.t_s, 100.0 * std::hypot(s.estimate.x_m - s.truth.x_m, s.estimate.y_m - s.truth.y_m));
     append(heading, s.t_s, kDeg * s.heading_rad);
+    append(tracker_heading, s.t_s, kDeg * s.tracker_heading_rad);
   }
   plot::write_line_plot_png(out / "drive.png", {.title = fmt::format("Planned, smoothed and driven routes (hall seed {})", seed),
                                                 .x_label = "x [m]", .y_label = "y [m]",
@@ -143,7 +153,7 @@ void write_pictures(const std::filesystem::path& out, const sim::Scenario& hall,
   plot::write_line_plot_png(out / "errors.png", {.title = "Tracking and localization errors over the drive (every 20 ms tick)",
                                                  .x_label = "time [s]", .y_label = "error [cm]", .series = {lateral, localization}});
   plot::write_line_plot_png(out / "heading_errors.png", {.title = "Heading error over the drive (every 20 ms tick)", .x_label = "time [s]",
-                                                         .y_label = "heading error [deg]", .series = {heading}});
+                                                         .y_label = "heading error [deg]", .series = {heading, tracker_heading}});
 }
 
 int run_drive(const DriveOptions& options) {
@@ -185,11 +195,11 @@ int run_drive(const DriveOptions& options) {
   summary["route_list"] = routes;
   write_file_atomically(out / "summary.json", summary.dump(2) + "\n");
   std::string csv = "route,t_s,truth_x_m,truth_y_m,truth_theta_rad,estimate_x_m,estimate_y_m,estimate_theta_rad,lateral_m,heading_rad,"
-                    "reference_speed_m_s,speed_m_s,solve_ms,cold_solve_ms,iterations,steering_in_place\n";
+                    "tracker_lateral_m,tracker_heading_rad,reference_speed_m_s,speed_m_s,solve_ms,cold_solve_ms,iterations,steering_in_place\n";
   for (const eval::TrackingSample& t : result.samples) {
-    csv += fmt::format("{},{:.3f},{:.4f},{:.4f},{:.5f},{:.4f},{:.4f},{:.5f},{:.5f},{:.5f},{:.3f},{:.3f},{:.4f},{:.4f},{},{}\n", t.route, t.t_s,
-                       t.truth.x_m, t.truth.y_m, t.truth.theta_rad, t.estimate.x_m, t.estimate.y_m, t.estimate.theta_rad, t.lateral_m,
-                       t.heading_rad, t.reference_speed_m_s, t.speed_m_s, t.solve_ms, t.cold_solve_ms, t.iterations, t.steering_in_place ? 1 : 0);
+    csv += fmt::format("{},{:.3f},{:.4f},{:.4f},{:.5f},{:.4f},{:.4f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.3f},{:.3f},{:.4f},{:.4f},{},{}\n", t.route,
+                       t.t_s, t.truth.x_m, t.truth.y_m, t.truth.theta_rad, t.estimate.x_m, t.estimate.y_m, t.estimate.theta_rad, t.lateral_m,
+                       t.heading_rad, t.tracker_lateral_m, t.tracker_heading_rad, t.reference_speed_m_s, t.speed_m_s, t.solve_ms, t.cold_solve_ms, t.iterations, t.steering_in_place ? 1 : 0);
   }
   write_file_atomically(out / "samples.csv", csv);
   write_pictures(out, hall, result, options.hall.seed);
@@ -198,10 +208,12 @@ int run_drive(const DriveOptions& options) {
   } else {
     const nlohmann::json& solve = summary["mpc_solve_ms"];
     log->info("eval drive: {} of {} routes arrived ({:.0f} m); at normal speed lateral median {:.2f} cm, p95 {:.2f}, max {:.2f} cm; heading "
-              "median {:.2f} deg, max {:.2f} deg; end {:.1f} cm median, {:.1f} cm max; localization RMSE {:.1f} cm",
+              "median {:.2f} deg, max {:.2f} deg (the tracker's own view: lateral max {:.2f} cm, heading max {:.2f} deg); end {:.1f} cm "
+              "median, {:.1f} cm max; localization RMSE {:.1f} cm",
               summary["arrived"].get<int>(), result.routes.size(), summary["driven_m"].get<double>(), summary["lateral_cm_median"].get<double>(),
               summary["lateral_cm_p95"].get<double>(), summary["lateral_cm_max"].get<double>(), summary["heading_deg_median"].get<double>(),
-              summary["heading_deg_max"].get<double>(), summary["end_position_cm_median"].get<double>(),
+              summary["heading_deg_max"].get<double>(), summary["tracker_lateral_cm_max"].get<double>(),
+              summary["tracker_heading_deg_max"].get<double>(), summary["end_position_cm_median"].get<double>(),
               summary["end_position_cm_max"].get<double>(), summary["localization_rmse_cm"].get<double>());
     log->info("  MPC solve (25 steps, 50 variables): warm median {:.3f} ms, p99 {:.3f} ms; cold {:.3f} / {:.3f} ms; rebuilt {:.3f} / {:.3f} ms",
               solve["warm_median"].get<double>(), solve["warm_p99"].get<double>(), solve["cold_median"].get<double>(),

@@ -83,6 +83,9 @@ TrackingDriveResult run_tracking_drive(const sim::Scenario& hall, const nav::Ndt
       const nav::TimedPath::Offset offset = path.offset_of(truth, c.progress_m, 0.5, &path.segments()[static_cast<std::size_t>(c.segment)]);
       sample.lateral_m = offset.lateral_m;
       sample.heading_rad = offset.heading_rad;
+      const nav::TimedPath::Offset seen = path.offset_of(sample.estimate, c.progress_m, 0.5, &path.segments()[static_cast<std::size_t>(c.segment)]);
+      sample.tracker_lateral_m = seen.lateral_m;
+      sample.tracker_heading_rad = seen.heading_rad;
       sample.reference_speed_m_s = path.at_time(path.time_at(c.progress_m)).speed_m_s;
       sample.speed_m_s = localized.state().speed_m_s;
       sample.solve_ms = 1e3 * c.solve_seconds;

@@ -54,6 +54,11 @@ struct TrackingSample {
   Pose2 estimate{};               // what the tracker saw
   double lateral_m = 0.0;         // the truth against the path (left positive)
   double heading_rad = 0.0;
+  // The estimate against the path: the tracker's own view. The truth's errors are these plus the
+  // localization's; on a bend of curvature k an along-track localization error d alone turns into
+  // a heading error k d against the path at the true position.
+  double tracker_lateral_m = 0.0;
+  double tracker_heading_rad = 0.0;
   double reference_speed_m_s = 0.0;
   double speed_m_s = 0.0;         // encoder
   double solve_ms = 0.0;          // warm (the command's)
