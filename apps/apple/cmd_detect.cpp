@@ -179,10 +179,18 @@ void add_eval_detect_command(CLI::App& eval, int& exit_code) {
   auto* cmd = eval.add_subcommand("detect", "Detector accuracy on generated scenes with ground truth");
   auto* scenes = cmd->add_option("--scenes", "Number of scenes")->default_val(500)->check(CLI::Range(1, 1000000));
   auto* seed = cmd->add_option("--seed", "Seed of the scene generator")->default_val(1);
+  auto* family = cmd->add_option("--scene", "Scene family: scattered (goods apart, distractors) or dense (rows of one kind, "
+                                            "touching or 0-3 cm apart; a bottle counts from a third of it visible)")
+                     ->default_val("scattered")
+                     ->check(CLI::IsMember({"scattered", "dense"}));
   auto* config_path = cmd->add_option("--config", "YAML file with DetectorConfig keys")->check(CLI::ExistingFile);
   auto* json = cmd->add_flag("--json")->description("Print one JSON object instead of text");
-  cmd->callback([&exit_code, scenes, seed, config_path, json] {
+  cmd->callback([&exit_code, scenes, seed, family, config_path, json] {
     perception::DetectionEvalConfig config{.scenes = scenes->as<int>(), .seed = seed->as<std::uint64_t>()};
+    if (family->as<std::string>() == "dense") {
+      config.scene.layout = perception::SceneLayout::kDense;
+      config.min_visible_fraction = 1.0 / 3.0;
+    }
     if (config_path->count() > 0) {
       config.detector = perception::detector_config_from(ConfigNode::load_file(config_path->as<std::string>()));
     }
@@ -192,7 +200,7 @@ void add_eval_detect_command(CLI::App& eval, int& exit_code) {
     const bool goals = r.recall >= 0.99 && r.precision >= 0.99 && r.center_error_m.median <= 0.005 &&
                        r.axis_error_deg.median <= 2.0 && r.radius_error_m.median <= 0.003;
     if (json->count() > 0) {
-      nlohmann::json out{{"scenes", r.scenes}, {"seed", config.seed}, {"required", r.required},
+      nlohmann::json out{{"scenes", r.scenes}, {"seed", config.seed}, {"family", family->as<std::string>()}, {"required", r.required},
                          {"true_positives", r.true_positives}, {"false_positives", r.false_positives},
                          {"ignored", r.ignored}, {"no_plane_scenes", r.no_plane_scenes},
                          {"recall", r.recall}, {"precision", r.precision},

@@ -1,6 +1,6 @@
 # perception: PCD I/O, plane search, clustering, object (Algorithm 1) and pallet detection.
 apple_add_library(perception
-  SOURCES lzf.cpp pcd_io.cpp geometry2d.cpp clustering.cpp detector.cpp synthetic.cpp
+  SOURCES lzf.cpp pcd_io.cpp geometry2d.cpp clustering.cpp detector.cpp cluster_split.cpp synthetic.cpp
           evaluation.cpp pallet_detector.cpp pallet_scene.cpp fork_mask.cpp
   DEPS apple::core apple::catalog)
 

@@ -311,6 +311,26 @@ PlaneStatus find_support_plane(const PointCloud& layout, const HorizontalPlaneSe
   return PlaneStatus::kFound;
 }
 
+namespace {
+
+// Whether a pixel of the cluster lies on the image border (two pixels in): the object may be cut
+// off. With `cylinder`, only the cluster's pixels within its circle (a cylinder split out of it).
+bool touches_border(std::span<const std::uint32_t> indices, const PointCloud& cloud, const DetectedCylinder* cylinder,
+                    const SupportPlane& plane, const DetectorWorkspace& ws) {
+  const Eigen::Isometry3d T_plane_world = plane.T_world_plane.inverse();
+  const Eigen::Vector2d center = cylinder ? Eigen::Vector2d((T_plane_world * cylinder->center).head<2>()) : Eigen::Vector2d::Zero();
+  for (const std::uint32_t i : indices) {
+    const std::uint32_t r = i / cloud.width, col = i % cloud.width;
+    if (r > 1 && col > 1 && r + 2 < cloud.height && col + 2 < cloud.width) continue;
+    if (cylinder == nullptr) return true;
+    const Eigen::Vector2d q = (T_plane_world * Eigen::Vector3d(ws.x[i], ws.y[i], ws.z[i])).head<2>();
+    if ((q - center).norm() <= cylinder->radius + 0.01) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 ClusterVerdict analyze_cluster(std::span<const std::uint32_t> indices, const SupportPlane& plane,
                                const DetectorConfig& config, DetectorWorkspace& ws,
                                DetectedCylinder& out) {
@@ -382,6 +402,9 @@ ClusterVerdict analyze_cluster(std::span<const std::uint32_t> indices, const Sup
     circle = fit_circle_geometric(ws.wall, ws.top, initial);
     out.circle_rms = circle.rms_error;
     out.radius = circle.radius;
+    const CircleSupport support = circle_support(ws.wall, circle);
+    out.visible_arc_rad = support.arc_rad;
+    out.center_sigma_m = support.center_sigma_m;
     if (circle.rms_error > config.max_circle_rms) return ClusterVerdict::kNotRound;
   } else {
     // Only the top is seen (a camera straight above): it must be a disc. Its centroid is the
@@ -402,6 +425,9 @@ ClusterVerdict analyze_cluster(std::span<const std::uint32_t> indices, const Sup
       area += 0.5 * (p.x() * q.y() - p.y() * q.x());
     }
     out.radius = circle.radius;
+    // The whole disc is seen: the centroid of n points spread over it.
+    out.visible_arc_rad = 2.0 * std::numbers::pi;
+    out.center_sigma_m = 0.5 * circle.radius / std::sqrt(static_cast<double>(ws.top.size()));
     if (area < config.min_disc_fill * std::numbers::pi * circle.radius * circle.radius) {
       return ClusterVerdict::kNotRound;
     }
@@ -471,21 +497,25 @@ DetectionResult detect_objects(const PointCloud& cloud, const Eigen::Isometry3d&
     const auto indices = ws.clusters.cluster(k);
     DetectedCylinder cylinder;
     const ClusterVerdict verdict = analyze_cluster(indices, result.plane, config, ws, cylinder);
-    if (verdict != ClusterVerdict::kCylinder) {
-      result.rejected.push_back({.verdict = verdict, .mean = cylinder.mean,
-                                 .points = indices.size(), .radius = cylinder.radius});
+    // Touching goods: a cluster that holds two or more cylinders is split, even where one circle
+    // happens to fit it (two partly seen bottles can pass for one wide one).
+    const std::size_t first = result.cylinders.size();
+    const bool splittable = verdict == ClusterVerdict::kCylinder || verdict == ClusterVerdict::kNotRound || verdict == ClusterVerdict::kTooWide;
+    const std::size_t split = config.split.enabled && splittable ? split_cluster(indices, result.plane, config, ws, result.cylinders) : 0;
+    if (split >= 2 || (split == 1 && verdict != ClusterVerdict::kCylinder)) {
+      ++result.split_clusters;
+      for (std::size_t c = first; c < result.cylinders.size(); ++c) {
+        result.cylinders[c].touches_border = cloud.organized && touches_border(indices, cloud, &result.cylinders[c], result.plane, ws);
+      }
       continue;
     }
-    if (cloud.organized) {
-      for (const std::uint32_t i : indices) {
-        const std::uint32_t r = i / cloud.width, col = i % cloud.width;
-        if (r <= 1 || col <= 1 || r + 2 >= cloud.height || col + 2 >= cloud.width) {
-          cylinder.touches_border = true;
-          break;
-        }
-      }
+    result.cylinders.resize(first);
+    if (verdict == ClusterVerdict::kCylinder) {
+      cylinder.touches_border = cloud.organized && touches_border(indices, cloud, nullptr, result.plane, ws);
+      result.cylinders.push_back(cylinder);
+      continue;
     }
-    result.cylinders.push_back(cylinder);
+    result.rejected.push_back({.verdict = verdict, .mean = cylinder.mean, .points = indices.size(), .radius = cylinder.radius});
   }
   result.status = result.cylinders.empty() ? DetectionStatus::kNothingFound : DetectionStatus::kFound;
   return result;

@@ -1,11 +1,15 @@
 #include "apple/perception/geometry2d.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <stdexcept>
 
 namespace apple::perception {
@@ -161,6 +165,45 @@ Circle2 fit_circle_geometric(std::span<const Vec2> rim, std::span<const Vec2> in
   }
   circle.rms_error = rim.empty() ? 0.0 : std::sqrt(sum / static_cast<double>(rim.size()));
   return circle;
+}
+
+CircleSupport circle_support(std::span<const Vec2> rim, const Circle2& circle, int min_sector_points) {
+  constexpr int kSectors = 36;
+  std::array<int, kSectors> seen{};
+  Eigen::Matrix3d JtJ = Eigen::Matrix3d::Zero();
+  for (const Vec2& p : rim) {
+    const Vec2 d = p - circle.center;
+    const double rho = d.norm();
+    if (rho < 1e-9) continue;
+    const double angle = std::atan2(d.y(), d.x()) + std::numbers::pi;  // [0, 2 pi]
+    ++seen[static_cast<std::size_t>(std::min(kSectors - 1, static_cast<int>(angle / (2.0 * std::numbers::pi) * kSectors)))];
+    const Eigen::Vector3d J(-d.x() / rho, -d.y() / rho, -1.0);
+    JtJ += J * J.transpose();
+  }
+  CircleSupport support;
+  support.arc_rad = 2.0 * std::numbers::pi * static_cast<double>(std::count_if(seen.begin(), seen.end(), [&](int n) { return n >= min_sector_points; })) / kSectors;
+  support.center_sigma_m = std::numeric_limits<double>::infinity();
+  if (rim.size() < 4) return support;
+  // Covariance of (cx, cy, r): sigma^2 (J^T J)^-1, sigma^2 from the residuals (3 parameters).
+  const double variance = circle.rms_error * circle.rms_error * static_cast<double>(rim.size()) / static_cast<double>(rim.size() - 3);
+  const Eigen::FullPivLU<Eigen::Matrix3d> lu(JtJ);
+  if (!lu.isInvertible()) return support;
+  const Eigen::Matrix2d center = (variance * lu.inverse()).topLeftCorner<2, 2>();
+  const double worst = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(center, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff();
+  support.center_sigma_m = std::sqrt(std::max(0.0, worst));
+  return support;
+}
+
+double line_rms(std::span<const Vec2> points) {
+  if (points.size() < 2) return 0.0;
+  Vec2 mean = Vec2::Zero();
+  for (const Vec2& p : points) mean += p;
+  mean /= static_cast<double>(points.size());
+  Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
+  for (const Vec2& p : points) scatter += (p - mean) * (p - mean).transpose();
+  // The smallest eigenvalue of the scatter is the squared residual sum across the best line.
+  const double smallest = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(scatter, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
+  return std::sqrt(std::max(0.0, smallest) / static_cast<double>(points.size()));
 }
 
 }  // namespace apple::perception

@@ -268,6 +268,28 @@ Scene generate_scene(const SceneConfig& config, std::uint64_t seed) {
   auto on_pallet = [&](const Eigen::Vector2d& p, double z_above) {
     return T_world_pallet * Eigen::Vector3d(p.x(), p.y(), 0.5 * scene.pallet_top + z_above);
   };
+  if (config.layout == SceneLayout::kDense) {
+    // Rows of one kind of goods round the camera's target, clipped to the deck.
+    const double r = uniform(config.min_radius, config.max_radius);
+    const double h = uniform(config.min_height, config.max_height);
+    const double extent = place_radius + 2.0 * r;
+    auto gap = [&] { return uniform(config.min_dense_gap, config.max_dense_gap); };
+    int row = 0;
+    for (double y = target_xy.y() - extent; y <= target_xy.y() + extent; y += 2.0 * r + gap(), ++row) {
+      const double shift = row % 2 == 0 ? 0.0 : uniform(0.0, 1.0) * (2.0 * r);
+      for (double x = target_xy.x() - extent + shift; x <= target_xy.x() + extent; x += 2.0 * r + gap()) {
+        const Eigen::Vector2d p(x, y);
+        if (std::abs(p.x()) + r > 0.5 * size.x() || std::abs(p.y()) + r > 0.5 * size.y()) continue;
+        if (uniform(0.0, 1.0) < config.missing_probability) continue;
+        SceneObject object{.kind = ObjectKind::kUprightCylinder};
+        object.cylinder = {.base = on_pallet(p, 0.0), .axis = Eigen::Vector3d::UnitZ(), .radius = r,
+                           .height = h + uniform(-config.dense_height_jitter, config.dense_height_jitter)};
+        scene.objects.push_back(object);
+      }
+    }
+    scene.cloud = render_scene(config, scene.T_world_camera, scene.pallet, scene.objects, seed);
+    return scene;
+  }
   const int cylinders = integer(config.min_cylinders, config.max_cylinders);
   const int boxes = integer(0, config.max_boxes);
   const int lying = integer(0, config.max_lying_cylinders);

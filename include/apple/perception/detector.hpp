@@ -27,6 +27,7 @@
 #include "apple/core/fields.hpp"
 #include "apple/core/geometry.hpp"
 #include "apple/core/point_cloud.hpp"
+#include "apple/perception/cluster_split.hpp"
 #include "apple/perception/clustering.hpp"
 #include "apple/perception/geometry2d.hpp"
 
@@ -83,6 +84,9 @@ struct DetectorConfig {
   std::size_t min_wall_points = 20;  // fewer wall points: the radius comes from the top disc
   std::size_t max_fit_points = 3000;  // per cluster; larger clusters are evenly subsampled
   double min_disc_fill = 0.8;     // top-only view: hull area / circle area of a disc (box: <= 0.64)
+
+  // Touching goods: a cluster that is not round or too wide, split into the cylinders it holds.
+  SplitConfig split{};
 };
 
 template <typename V>
@@ -117,6 +121,7 @@ void visit_fields(V& v, DetectorConfig& c) {
   v.field("max_fit_points", c.max_fit_points, "points per cluster; larger clusters are evenly subsampled", Range{50, 1e8});
   v.field("min_disc_fill", c.min_disc_fill, "top-only view: hull area / circle area of a disc (a box: <= 0.64)",
           Range{0.0, 1.0});
+  v.field("split", c.split, "touching goods: clusters that are not one cylinder split into the cylinders they hold");
   v.check(c.crop_min_height < c.d_eps, "crop_min_height < d_eps");
   v.check(c.r_min <= c.r_max, "r_min <= r_max");
 }
@@ -175,6 +180,9 @@ struct DetectedCylinder {
   Eigen::Vector3d pca_axis = Eigen::Vector3d::UnitZ();   // q1 (elongated) or the eigenvector
                                                          // nearest the normal; pointing up
   double circle_rms = 0.0;  // m
+  double visible_arc_rad = 0.0;  // of the wall, seen (2 pi: all round, or a top-only view)
+  double center_sigma_m = 0.0;   // the centre's standard error from the circle fit (worst direction)
+  bool split = false;            // split out of a cluster of touching goods
   bool touches_border = false;  // a pixel on the image border: the object may be cut off
 
   /// The detected object as a cylinder standing on its base (base at the bottom, axis up).
@@ -197,6 +205,7 @@ struct DetectionResult {
   std::size_t valid_points = 0;    // finite points
   std::size_t invalid_points = 0;  // NaN or infinite, skipped
   std::size_t cropped_points = 0;
+  std::size_t split_clusters = 0;  // clusters of touching goods split into cylinders
 };
 
 /// Everything a frame writes, kept between frames so a steady stream allocates nothing new.
@@ -211,6 +220,14 @@ struct DetectorWorkspace {
   Clusters clusters;
   std::vector<double> scratch;
   std::vector<Vec2> wall, top;
+  // split_cluster's: the cluster in the plane frame, which points are wall and which taken, the
+  // local-top grid.
+  std::vector<Eigen::Vector3d> plane_points;
+  std::vector<std::uint8_t> point_flags;
+  std::vector<float> cell_top;
+  std::vector<std::uint32_t> candidates, top_candidates;
+  std::vector<Circle2> circles;
+  std::vector<int> owner;
 };
 
 /// Stage 1: maps `cloud` through T_world_camera into workspace.x/y/z and lists the finite points in
@@ -230,6 +247,12 @@ PlaneStatus find_support_plane(const PointCloud& layout, const HorizontalPlaneSe
 ClusterVerdict analyze_cluster(std::span<const std::uint32_t> indices, const SupportPlane& plane,
                                const DetectorConfig& config, DetectorWorkspace& workspace,
                                DetectedCylinder& cylinder);
+
+/// Stage 5b (cluster_split.hpp): a cluster analyze_cluster called kNotRound or kTooWide, split
+/// into the upright cylinders whose walls it holds; they are appended to `cylinders` (split = true).
+/// Returns how many. Deterministic (config.split.seed).
+std::size_t split_cluster(std::span<const std::uint32_t> indices, const SupportPlane& plane, const DetectorConfig& config,
+                          DetectorWorkspace& workspace, std::vector<DetectedCylinder>& cylinders);
 
 /// The whole pipeline. `cloud` in the camera frame (organized or not); T_world_camera maps it into
 /// a world frame with z up (identity when the cloud already is in the world frame). Throws

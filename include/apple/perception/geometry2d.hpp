@@ -56,4 +56,17 @@ struct Circle2 {
 [[nodiscard]] Circle2 fit_circle_geometric(std::span<const Vec2> rim, std::span<const Vec2> interior,
                                            const Circle2& initial, int iterations = 10);
 
+/// How much of `circle` the `rim` points show, and how well they fix its centre.
+struct CircleSupport {
+  double arc_rad = 0.0;         // the angle covered by the rim points (10 deg sectors holding at
+                                // least min_sector_points each, 0 to 2 pi)
+  double center_sigma_m = 0.0;  // the centre's standard error along its worst direction, from the
+                                // fit's Gauss-Newton normal matrix scaled by its RMS error (infinite
+                                // for fewer than four points or a degenerate rim)
+};
+[[nodiscard]] CircleSupport circle_support(std::span<const Vec2> rim, const Circle2& circle, int min_sector_points = 1);
+
+/// RMS distance of `points` from their least-squares line (0 for fewer than two).
+[[nodiscard]] double line_rms(std::span<const Vec2> points);
+
 }  // namespace apple::perception

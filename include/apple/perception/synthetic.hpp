@@ -43,7 +43,14 @@ struct DepthNoise {
   double max_range = 4.0;          // m
 };
 
+/// How the goods stand on the pallet.
+enum class SceneLayout : std::uint8_t {
+  kScattered,  ///< upright cylinders, boxes and lying cylinders apart, at least min_gap between them
+  kDense,      ///< one layer of one kind of goods in rows: touching or a few centimetres apart
+};
+
 struct SceneConfig {
+  SceneLayout layout = SceneLayout::kScattered;
   CameraIntrinsics camera{};
   DepthNoise noise{};
   int min_cylinders = 0, max_cylinders = 12;
@@ -56,6 +63,13 @@ struct SceneConfig {
   double max_tilt = 0.45;                            // rad, optical axis from straight down
   double min_gap = 0.03;                             // m between object footprints
   double half_pallet_probability = 0.5;              // EUR half pallet 0.8 x 0.6, else 1.2 x 0.8
+  // kDense: goods of one radius and height (a layer of one kind) in rows along the pallet's sides,
+  // each step along a row and between rows 2 r plus a gap drawn from [min_dense_gap,
+  // max_dense_gap] (0: touching), every other row shifted by a random part of a step, each place
+  // left empty with missing_probability, heights within +-dense_height_jitter of the layer's.
+  double min_dense_gap = 0.0, max_dense_gap = 0.03;  // m
+  double missing_probability = 0.15;
+  double dense_height_jitter = 0.003;                // m
 };
 
 enum class ObjectKind { kUprightCylinder, kLyingCylinder, kBox };
