@@ -63,105 +63,85 @@ void classify_wall(const DetectorConfig& config, DetectorWorkspace& ws) {
   }
 }
 
-struct Hypothesis {
-  Circle2 circle;
-  double score = -std::numeric_limits<double>::infinity();
+// The top points rasterized into cells (3 mm) over their bounding box: ws.top_grid holds -2 for
+// empty, -1 for occupied cells.
+struct TopGrid {
+  Eigen::Vector2d origin = Eigen::Vector2d::Zero();
+  int width = 0, height = 0;
+  double cell = 0.0;
+  [[nodiscard]] int index(const Eigen::Vector2d& p) const {
+    const int x = static_cast<int>((p.x() - origin.x()) / cell), y = static_cast<int>((p.y() - origin.y()) / cell);
+    return x + width * y;
+  }
 };
 
-// The share of 20 deg sectors of the annulus [r - 4 tol, r - tol] inside `circle` that hold a top
-// point: a cylinder seen from above shows its whole top disc, so its rim's inside is all top; a
-// circle grown past its cylinder's rim into the gap beside it is not.
-double top_fill(const Circle2& circle, double tolerance, const DetectorWorkspace& ws) {
-  constexpr int kSectors = 18;
-  std::array<bool, kSectors> filled{};
-  for (const std::uint32_t k : ws.top_candidates) {
-    const Vec2 d = ws.plane_points[k].head<2>() - circle.center;
-    const double rho = d.norm();
-    if (rho < circle.radius - 4.0 * tolerance || rho > circle.radius - tolerance) continue;
-    const double angle = std::atan2(d.y(), d.x()) + std::numbers::pi;
-    filled[static_cast<std::size_t>(std::min(kSectors - 1, static_cast<int>(angle / (2.0 * std::numbers::pi) * kSectors)))] = true;
+// Cells farther than `erode` cells (city-block) from any empty cell: the top discs shrunk, so that
+// two that touch at a point come apart. Labels their connected components (4-neighbour) 0, 1, ...,
+// then grows each label back over the occupied cells (breadth first) by erode + 1 cells. Returns
+// the number of labels.
+int label_discs(const TopGrid& g, int erode, DetectorWorkspace& ws) {
+  const int n = g.width * g.height;
+  std::vector<int>& distance = ws.cell_distance;
+  distance.assign(static_cast<std::size_t>(n), 0);
+  const int far = g.width + g.height;
+  for (int i = 0; i < n; ++i) distance[static_cast<std::size_t>(i)] = ws.top_grid[static_cast<std::size_t>(i)] == -2 ? 0 : far;
+  // Two-pass city-block distance transform (outside the grid is empty).
+  for (int y = 0; y < g.height; ++y) {
+    for (int x = 0; x < g.width; ++x) {
+      int& d = distance[static_cast<std::size_t>(x + g.width * y)];
+      d = std::min(d, std::min(x == 0 ? 1 : distance[static_cast<std::size_t>(x - 1 + g.width * y)] + 1,
+                               y == 0 ? 1 : distance[static_cast<std::size_t>(x + g.width * (y - 1))] + 1));
+    }
   }
-  return static_cast<double>(std::count(filled.begin(), filled.end(), true)) / kSectors;
-}
-
-// The best-scored circle through free wall-point triples within 2 r_max of each other whose rim's
-// inside is top (top_fill).
-Hypothesis best_circle(const DetectorConfig& config, DetectorWorkspace& ws, std::mt19937_64& rng) {
-  const SplitConfig& sc = config.split;
-  Hypothesis best;
-  if (ws.candidates.size() < 3) return best;
-  std::uniform_int_distribution<std::size_t> pick(0, ws.candidates.size() - 1);
-  const double reach = 2.0 * config.r_max;
-  int tried = 0;
-  for (int attempt = 0; attempt < 50 * sc.iterations && tried < sc.iterations; ++attempt) {
-    const Vec2 a = ws.plane_points[ws.candidates[pick(rng)]].head<2>();
-    const Vec2 b = ws.plane_points[ws.candidates[pick(rng)]].head<2>();
-    const Vec2 c = ws.plane_points[ws.candidates[pick(rng)]].head<2>();
-    if ((b - a).norm() > reach || (c - a).norm() > reach || (c - b).norm() > reach) continue;
-    ++tried;
-    const std::optional<Circle2> circle = circumcircle(a, b, c);
-    if (!circle || circle->radius < config.r_min || circle->radius > config.r_max) continue;
-    double score = 0.0;
-    for (const std::uint32_t k : ws.candidates) {
-      const double d = (ws.plane_points[k].head<2>() - circle->center).norm();
-      if (std::abs(d - circle->radius) <= sc.inlier_tolerance_m) {
-        score += 1.0;
-      } else if (d < circle->radius - sc.violation_margin_m) {
-        score -= sc.violation_weight;
+  for (int y = g.height - 1; y >= 0; --y) {
+    for (int x = g.width - 1; x >= 0; --x) {
+      int& d = distance[static_cast<std::size_t>(x + g.width * y)];
+      d = std::min(d, std::min(x == g.width - 1 ? 1 : distance[static_cast<std::size_t>(x + 1 + g.width * y)] + 1,
+                               y == g.height - 1 ? 1 : distance[static_cast<std::size_t>(x + g.width * (y + 1))] + 1));
+    }
+  }
+  std::vector<int>& queue = ws.cell_queue;
+  int labels = 0;
+  const std::array<int, 4> dx{1, -1, 0, 0}, dy{0, 0, 1, -1};
+  for (int start = 0; start < n; ++start) {
+    if (distance[static_cast<std::size_t>(start)] <= erode || ws.top_grid[static_cast<std::size_t>(start)] != -1) continue;
+    queue.assign(1, start);
+    ws.top_grid[static_cast<std::size_t>(start)] = labels;
+    for (std::size_t q = 0; q < queue.size(); ++q) {
+      const int x = queue[q] % g.width, y = queue[q] / g.width;
+      for (int k = 0; k < 4; ++k) {
+        const int nx = x + dx[static_cast<std::size_t>(k)], ny = y + dy[static_cast<std::size_t>(k)];
+        if (nx < 0 || ny < 0 || nx >= g.width || ny >= g.height) continue;
+        const int j = nx + g.width * ny;
+        if (distance[static_cast<std::size_t>(j)] <= erode || ws.top_grid[static_cast<std::size_t>(j)] != -1) continue;
+        ws.top_grid[static_cast<std::size_t>(j)] = labels;
+        queue.push_back(j);
       }
     }
-    if (score > best.score && top_fill(*circle, sc.inlier_tolerance_m, ws) >= sc.min_top_fill) best = {.circle = *circle, .score = score};
+    ++labels;
   }
-  return best;
-}
-
-// Whether `wall` (the points on `circle`) is a cylinder's wall, not another shape's: enough points,
-// a good fit, a radius in range, a long enough arc, and curved (a box's face is straight).
-bool cylinder_wall(const DetectorConfig& config, const Circle2& circle, std::span<const Vec2> wall) {
-  const SplitConfig& sc = config.split;
-  if (wall.size() < config.min_wall_points || circle.rms_error > config.max_circle_rms || circle.radius < config.r_min ||
-      circle.radius > config.r_max) {
-    return false;
+  // Grow the cores back by what the erosion took (and a cell), not farther: a neighbour's rim
+  // joined to this top stays out.
+  queue.clear();
+  std::vector<int>& steps = ws.cell_steps;
+  steps.assign(static_cast<std::size_t>(n), 0);
+  for (int i = 0; i < n; ++i) {
+    if (ws.top_grid[static_cast<std::size_t>(i)] >= 0) queue.push_back(i);
   }
-  return circle_support(wall, circle, sc.min_sector_points).arc_rad >= sc.min_arc_rad && line_rms(wall) >= sc.curvature_ratio * circle.rms_error;
-}
-
-// owner[k]: the circle point k belongs to, or -1. A wall point belongs to the circle it lies
-// nearest on (within the tolerance), any point to the circle whose disc holds it (nearest centre).
-void assign_points(const DetectorConfig& config, DetectorWorkspace& ws) {
-  const double tolerance = config.split.refine_band * config.split.inlier_tolerance_m;
-  ws.owner.assign(ws.plane_points.size(), -1);
-  for (std::size_t k = 0; k < ws.plane_points.size(); ++k) {
-    const Vec2 p = ws.plane_points[k].head<2>();
-    double best = std::numeric_limits<double>::infinity();
-    for (std::size_t c = 0; c < ws.circles.size(); ++c) {
-      const double d = (p - ws.circles[c].center).norm();
-      const bool wall = (ws.point_flags[k] & kWall) != 0;
-      // A wall point by its distance from the circle, a top point from the centre (inside only).
-      const double fit = wall ? std::abs(d - ws.circles[c].radius) : (d <= ws.circles[c].radius + tolerance ? d : best);
-      if (wall && fit > tolerance) continue;
-      if (fit < best) {
-        best = fit;
-        ws.owner[k] = static_cast<int>(c);
-      }
+  for (std::size_t q = 0; q < queue.size(); ++q) {
+    if (steps[static_cast<std::size_t>(queue[q])] > erode) continue;
+    const int x = queue[q] % g.width, y = queue[q] / g.width;
+    for (int k = 0; k < 4; ++k) {
+      const int nx = x + dx[static_cast<std::size_t>(k)], ny = y + dy[static_cast<std::size_t>(k)];
+      if (nx < 0 || ny < 0 || nx >= g.width || ny >= g.height) continue;
+      const int j = nx + g.width * ny;
+      if (ws.top_grid[static_cast<std::size_t>(j)] != -1) continue;
+      ws.top_grid[static_cast<std::size_t>(j)] = ws.top_grid[static_cast<std::size_t>(queue[q])];
+      steps[static_cast<std::size_t>(j)] = steps[static_cast<std::size_t>(queue[q])] + 1;
+      queue.push_back(j);
     }
   }
-}
-
-// Circle c's wall points into ws.wall, its top points well inside it into ws.top.
-void own_points(DetectorWorkspace& ws, int c) {
-  ws.wall.clear();
-  ws.top.clear();
-  const Circle2& circle = ws.circles[static_cast<std::size_t>(c)];
-  for (std::size_t k = 0; k < ws.plane_points.size(); ++k) {
-    if (ws.owner[k] != c) continue;
-    const Vec2 p = ws.plane_points[k].head<2>();
-    if ((ws.point_flags[k] & kWall) != 0) {
-      ws.wall.push_back(p);
-    } else if ((p - circle.center).norm() <= circle.radius - 0.002) {
-      ws.top.push_back(p);
-    }
-  }
+  return labels;
 }
 
 }  // namespace
@@ -178,87 +158,88 @@ std::size_t split_cluster(std::span<const std::uint32_t> indices, const SupportP
   }
   if (ws.plane_points.size() < config.min_wall_points) return 0;
   classify_wall(config, ws);
-  // Greedy: the best circle of the free wall points, its points taken, and again.
-  std::mt19937_64 rng(sc.seed);
-  ws.circles.clear();
-  while (static_cast<int>(ws.circles.size()) < sc.max_cylinders) {
-    ws.candidates.clear();
-    ws.top_candidates.clear();
-    for (std::size_t k = 0; k < ws.plane_points.size(); ++k) {
-      if (ws.point_flags[k] == kWall) ws.candidates.push_back(static_cast<std::uint32_t>(k));
-      if (ws.point_flags[k] == 0) ws.top_candidates.push_back(static_cast<std::uint32_t>(k));
-    }
-    const Hypothesis hypothesis = best_circle(config, ws, rng);
-    if (hypothesis.score < static_cast<double>(config.min_wall_points)) break;
-    // Refined on its wall points and its top points well inside it: a touching neighbour's wall
-    // and top reach its circle from outside.
-    ws.wall.clear();
-    ws.top.clear();
-    for (std::size_t k = 0; k < ws.plane_points.size(); ++k) {
-      if ((ws.point_flags[k] & kTaken) != 0) continue;
-      const Vec2 p = ws.plane_points[k].head<2>();
-      const double d = (p - hypothesis.circle.center).norm();
-      if ((ws.point_flags[k] & kWall) != 0) {
-        if (std::abs(d - hypothesis.circle.radius) <= sc.refine_band * sc.inlier_tolerance_m) ws.wall.push_back(p);
-      } else if (d <= hypothesis.circle.radius - 2.0 * sc.inlier_tolerance_m) {
-        ws.top.push_back(p);
-      }
-    }
-    const Circle2 circle = fit_circle_geometric(ws.wall, ws.top, hypothesis.circle);
-    if (!cylinder_wall(config, circle, ws.wall)) break;
-    ws.circles.push_back(circle);
-    for (std::size_t k = 0; k < ws.plane_points.size(); ++k) {
-      if ((ws.plane_points[k].head<2>() - circle.center).norm() <= circle.radius + 2.0 * sc.inlier_tolerance_m) ws.point_flags[k] |= kTaken;
-    }
+  // The tops as discs: rasterized, eroded apart, labelled, grown back.
+  TopGrid grid{.cell = sc.top_cell_m};
+  Eigen::Vector2d low = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), high = -low;
+  for (std::size_t k = 0; k < ws.plane_points.size(); ++k) {
+    if ((ws.point_flags[k] & kWall) != 0) continue;
+    low = low.cwiseMin(ws.plane_points[k].head<2>());
+    high = high.cwiseMax(ws.plane_points[k].head<2>());
   }
-  if (ws.circles.empty()) return 0;
-
-  // Jointly: every point to the circle it fits best, each circle refitted on its own points. A
-  // circle the greedy pass found first may have taken a stretch of its neighbour's wall.
-  for (int pass = 0; pass < sc.refine_passes; ++pass) {
-    assign_points(config, ws);
-    for (std::size_t c = 0; c < ws.circles.size(); ++c) {
-      own_points(ws, static_cast<int>(c));
-      if (ws.wall.size() >= 3) ws.circles[c] = fit_circle_geometric(ws.wall, ws.top, ws.circles[c]);
-    }
+  if (!(low.x() <= high.x())) return 0;
+  grid.origin = low - Eigen::Vector2d::Constant(grid.cell);
+  grid.width = static_cast<int>((high.x() - grid.origin.x()) / grid.cell) + 2;
+  grid.height = static_cast<int>((high.y() - grid.origin.y()) / grid.cell) + 2;
+  ws.top_grid.assign(static_cast<std::size_t>(grid.width) * static_cast<std::size_t>(grid.height), -2);
+  for (std::size_t k = 0; k < ws.plane_points.size(); ++k) {
+    if ((ws.point_flags[k] & kWall) == 0) ws.top_grid[static_cast<std::size_t>(grid.index(ws.plane_points[k].head<2>()))] = -1;
   }
-  assign_points(config, ws);
+  const int erode = std::max(1, static_cast<int>(std::lround(sc.erode_m / grid.cell)));
+  const int labels = std::min(label_discs(grid, erode, ws), sc.max_cylinders);
 
   std::size_t found = 0;
-  for (std::size_t c = 0; c < ws.circles.size(); ++c) {
-    const Circle2& circle = ws.circles[c];
-    own_points(ws, static_cast<int>(c));
-    if (!cylinder_wall(config, circle, ws.wall)) continue;
-    // A flat top: not a lying cylinder's round crest.
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
-    std::size_t points = 0;
+  for (int label = 0; label < labels; ++label) {
+    // Its cells' centroid (cells, not points: the near side of a tilted view has more points).
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    int cells = 0;
+    for (int i = 0; i < grid.width * grid.height; ++i) {
+      if (ws.top_grid[static_cast<std::size_t>(i)] != label) continue;
+      sum += grid.origin + grid.cell * Eigen::Vector2d(i % grid.width + 0.5, i / grid.width + 0.5);
+      ++cells;
+    }
+    if (cells < 10) continue;
+    const Eigen::Vector2d center = sum / static_cast<double>(cells);
+    // Its points: the radius from the rim (the top's own and its wall's upper band).
+    ws.wall.clear();
     ws.scratch.clear();
     for (std::size_t k = 0; k < ws.plane_points.size(); ++k) {
-      if (ws.owner[k] != static_cast<int>(c)) continue;
+      if ((ws.point_flags[k] & kWall) != 0) continue;
+      if (ws.top_grid[static_cast<std::size_t>(grid.index(ws.plane_points[k].head<2>()))] != label) continue;
+      ws.wall.push_back(ws.plane_points[k].head<2>());
+      ws.scratch.push_back((ws.plane_points[k].head<2>() - center).norm());
+    }
+    if (ws.wall.size() < config.min_wall_points) continue;
+    const double radius = quantile_in_place(ws.scratch, 0.98);
+    const double area = static_cast<double>(cells) * grid.cell * grid.cell;
+    if (radius < config.r_min || radius > config.r_max || area < sc.min_disc_fill * std::numbers::pi * radius * radius) continue;
+    // A flat top: its points within 0.8 r.
+    ws.scratch.clear();
+    Eigen::Vector3d sum3 = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+    std::size_t points = 0;
+    ws.top.clear();
+    for (std::size_t k = 0; k < ws.plane_points.size(); ++k) {
       const Eigen::Vector3d& q = ws.plane_points[k];
+      const double d = (q.head<2>() - center).norm();
+      if (d > radius + sc.inlier_tolerance_m) continue;
       const Eigen::Vector3d p = plane.T_world_plane * q;
-      sum += p;
+      sum3 += p;
       outer += p * p.transpose();
       ++points;
-      if ((ws.point_flags[k] & kWall) == 0 && (q.head<2>() - circle.center).norm() < 0.8 * circle.radius) ws.scratch.push_back(q.z());
+      if ((ws.point_flags[k] & kWall) == 0 && d < 0.8 * radius) ws.scratch.push_back(q.z());
+      if (d >= 0.8 * radius) ws.top.push_back(q.head<2>());
     }
     if (ws.scratch.size() < sc.min_top_points) continue;
     const double height = quantile_in_place(ws.scratch, 0.5);
     if (quantile_in_place(ws.scratch, 0.9) - quantile_in_place(ws.scratch, 0.1) > sc.flat_top_m || height < config.min_height) continue;
-    const CircleSupport support = circle_support(ws.wall, circle, sc.min_sector_points);
+    Circle2 circle{.center = center, .radius = radius};
+    double residual = 0.0;
+    for (const Vec2& p : ws.top) residual += std::pow((p - center).norm() - radius, 2);
+    circle.rms_error = ws.top.empty() ? 0.0 : std::sqrt(residual / static_cast<double>(ws.top.size()));
+    const CircleSupport support = circle_support(ws.top, circle, sc.min_sector_points);
     DetectedCylinder cylinder;
     cylinder.axis = plane.plane.normal;
     cylinder.pca_axis = plane.plane.normal;
-    cylinder.radius = circle.radius;
+    cylinder.radius = radius;
     cylinder.height = height;
-    cylinder.center = plane.T_world_plane * Eigen::Vector3d(circle.center.x(), circle.center.y(), 0.5 * height);
+    cylinder.center = plane.T_world_plane * Eigen::Vector3d(center.x(), center.y(), 0.5 * height);
     cylinder.points = points * stride;
-    cylinder.mean = sum / static_cast<double>(points);
+    cylinder.mean = sum3 / static_cast<double>(points);
     cylinder.covariance = outer / static_cast<double>(points) - cylinder.mean * cylinder.mean.transpose();
     cylinder.circle_rms = circle.rms_error;
     cylinder.visible_arc_rad = support.arc_rad;
-    cylinder.center_sigma_m = support.center_sigma_m;
+    // The centroid of the disc's cells: its standard error from the cells' spread.
+    cylinder.center_sigma_m = 0.5 * radius / std::sqrt(static_cast<double>(cells));
     cylinder.split = true;
     cylinders.push_back(cylinder);
     ++found;

@@ -502,7 +502,11 @@ DetectionResult detect_objects(const PointCloud& cloud, const Eigen::Isometry3d&
     const std::size_t first = result.cylinders.size();
     const bool splittable = verdict == ClusterVerdict::kCylinder || verdict == ClusterVerdict::kNotRound || verdict == ClusterVerdict::kTooWide;
     const std::size_t split = config.split.enabled && splittable ? split_cluster(indices, result.plane, config, ws, result.cylinders) : 0;
-    if (split >= 2 || (split == 1 && verdict != ClusterVerdict::kCylinder)) {
+    // One top disc that disagrees with the wall's circle: the cluster holds another object's wall
+    // (seen in the gap over this one's top); the disc is this object's alone.
+    const bool disagree = split == 1 && verdict == ClusterVerdict::kCylinder &&
+                          (result.cylinders[first].center - cylinder.center).norm() > config.split.disagreement_m;
+    if (split >= 2 || (split == 1 && (verdict != ClusterVerdict::kCylinder || disagree))) {
       ++result.split_clusters;
       for (std::size_t c = first; c < result.cylinders.size(); ++c) {
         result.cylinders[c].touches_border = cloud.organized && touches_border(indices, cloud, &result.cylinders[c], result.plane, ws);

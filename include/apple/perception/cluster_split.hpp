@@ -37,8 +37,12 @@ namespace apple::perception {
 struct SplitConfig {
   bool enabled = true;
   int iterations = 300;              // RANSAC hypotheses per circle
-  std::size_t max_points = 20000;    // per cluster; larger clusters are evenly subsampled
-  double min_top_fill = 0.7;         // of the 20 deg sectors just inside a hypothesis' rim, those holding top points
+  std::size_t max_points = 200000;    // per cluster; larger clusters are evenly subsampled
+  double min_top_fill = 0.7;
+  double top_cell_m = 0.003;         // the tops rasterized at this
+  double erode_m = 0.006;            // and shrunk by this, so that touching tops come apart
+  double min_disc_fill = 0.8;        // a disc's cells over the circle of its rim (a box top: <= 0.64)
+  double disagreement_m = 0.003;     // a single top disc this far from the wall's circle replaces it         // of the 20 deg sectors just inside a hypothesis' rim, those holding top points
   double inlier_tolerance_m = 0.003;
   double violation_margin_m = 0.008;
   double violation_weight = 3.0;

@@ -228,6 +228,7 @@ struct DetectorWorkspace {
   std::vector<std::uint32_t> candidates, top_candidates;
   std::vector<Circle2> circles;
   std::vector<int> owner;
+  std::vector<int> top_grid, cell_distance, cell_queue, cell_steps;
 };
 
 /// Stage 1: maps `cloud` through T_world_camera into workspace.x/y/z and lists the finite points in
