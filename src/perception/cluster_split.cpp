@@ -217,29 +217,56 @@ std::size_t split_cluster(std::span<const std::uint32_t> indices, const SupportP
       outer += p * p.transpose();
       ++points;
       if ((ws.point_flags[k] & kWall) == 0 && d < 0.8 * radius) ws.scratch.push_back(q.z());
-      if (d >= 0.8 * radius) ws.top.push_back(q.head<2>());
+      ws.top.push_back(q.head<2>());
     }
     if (ws.scratch.size() < sc.min_top_points) continue;
     const double height = quantile_in_place(ws.scratch, 0.5);
     if (quantile_in_place(ws.scratch, 0.9) - quantile_in_place(ws.scratch, 0.1) > sc.flat_top_m || height < config.min_height) continue;
-    Circle2 circle{.center = center, .radius = radius};
+    // The centre from the disc's outline where it meets empty cells, not the cells' centroid: a
+    // top cut by a neighbour or by the image border lost cells on one side, which moved the
+    // centroid by up to 7 mm. The outline cells fitted geometrically (every cell of the disc
+    // inside), those off the circle by more than rim_band_m trimmed (the cut's chord, the contact
+    // with a neighbour) and the rest fitted again.
+    ws.wall.clear();
+    ws.disc_interior.clear();
+    for (int i = 0; i < grid.width * grid.height; ++i) {
+      if (ws.top_grid[static_cast<std::size_t>(i)] != label) continue;
+      const int x = i % grid.width, y = i / grid.width;
+      const Vec2 cell_center = grid.origin + grid.cell * Vec2(x + 0.5, y + 0.5);
+      const bool outline = (x > 0 && ws.top_grid[static_cast<std::size_t>(i - 1)] == -2) ||
+                           (x + 1 < grid.width && ws.top_grid[static_cast<std::size_t>(i + 1)] == -2) ||
+                           (y > 0 && ws.top_grid[static_cast<std::size_t>(i - grid.width)] == -2) ||
+                           (y + 1 < grid.height && ws.top_grid[static_cast<std::size_t>(i + grid.width)] == -2);
+      (outline ? ws.wall : ws.disc_interior).push_back(cell_center);
+    }
+    Circle2 outline_circle{.center = center, .radius = radius};
+    for (int pass = 0; pass < 2 && ws.wall.size() >= sc.min_top_points; ++pass) {
+      outline_circle = fit_circle_geometric(ws.wall, ws.disc_interior, outline_circle);
+      std::erase_if(ws.wall, [&](const Vec2& p) { return std::abs((p - outline_circle.center).norm() - outline_circle.radius) > sc.rim_band_m; });
+    }
+    if (ws.wall.size() < sc.min_top_points) continue;
+    Circle2 circle{.center = outline_circle.center, .radius = radius};
+    ws.scratch.clear();
+    for (const Vec2& p : ws.top) ws.scratch.push_back((p - circle.center).norm());
+    circle.radius = quantile_in_place(ws.scratch, 0.98);
+    if (circle.radius < config.r_min || circle.radius > config.r_max) continue;
+    std::erase_if(ws.top, [&](const Vec2& p) { return (p - circle.center).norm() < 0.8 * circle.radius; });
     double residual = 0.0;
-    for (const Vec2& p : ws.top) residual += std::pow((p - center).norm() - radius, 2);
+    for (const Vec2& p : ws.top) residual += std::pow((p - circle.center).norm() - circle.radius, 2);
     circle.rms_error = ws.top.empty() ? 0.0 : std::sqrt(residual / static_cast<double>(ws.top.size()));
     const CircleSupport support = circle_support(ws.top, circle, sc.min_sector_points);
     DetectedCylinder cylinder;
     cylinder.axis = plane.plane.normal;
     cylinder.pca_axis = plane.plane.normal;
-    cylinder.radius = radius;
+    cylinder.radius = circle.radius;
     cylinder.height = height;
-    cylinder.center = plane.T_world_plane * Eigen::Vector3d(center.x(), center.y(), 0.5 * height);
+    cylinder.center = plane.T_world_plane * Eigen::Vector3d(circle.center.x(), circle.center.y(), 0.5 * height);
     cylinder.points = points * stride;
     cylinder.mean = sum3 / static_cast<double>(points);
     cylinder.covariance = outer / static_cast<double>(points) - cylinder.mean * cylinder.mean.transpose();
     cylinder.circle_rms = circle.rms_error;
     cylinder.visible_arc_rad = support.arc_rad;
-    // The centroid of the disc's cells: its standard error from the cells' spread.
-    cylinder.center_sigma_m = 0.5 * radius / std::sqrt(static_cast<double>(cells));
+    cylinder.center_sigma_m = support.center_sigma_m;
     cylinder.split = true;
     cylinders.push_back(cylinder);
     ++found;

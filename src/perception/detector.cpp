@@ -86,6 +86,7 @@ HorizontalPlaneSearch support_plane_search(const DetectorConfig& config) {
           .tolerance = config.e_pallet,
           .max_tilt = config.alpha,
           .threshold = config.plane_threshold,
+          .refit_fraction = config.plane_refit_fraction,
           .iterations = config.ransac_iterations,
           .sample_window_px = config.sample_window_px,
           .score_points = config.ransac_score_points,
@@ -154,6 +155,17 @@ PlaneStatus find_support_plane(const PointCloud& layout, const HorizontalPlaneSe
       status = PlaneStatus::kTooFewLeft;
       break;
     }
+    // Hypotheses start from points at the expected height: with the deck mostly hidden under a
+    // dense layer of goods, a random first point lies on it too rarely.
+    ws.plane_candidates.clear();
+    for (const std::uint32_t i : ws.active) {
+      if (std::abs(ws.z[i] - search.height) <= search.tolerance) ws.plane_candidates.push_back(i);
+    }
+    if (ws.plane_candidates.empty()) {
+      status = PlaneStatus::kNoHypothesis;
+      break;
+    }
+    std::uniform_int_distribution<std::size_t> pick_candidate(0, ws.plane_candidates.size() - 1);
     std::uniform_int_distribution<std::size_t> pick(0, m - 1);
     const std::size_t score_count =
         std::min<std::size_t>(static_cast<std::size_t>(search.score_points), m);
@@ -171,7 +183,7 @@ PlaneStatus find_support_plane(const PointCloud& layout, const HorizontalPlaneSe
       const int r = static_cast<int>(i0) / W + near(rng), c = static_cast<int>(i0) % W + near(rng);
       if (r < 0 || c < 0 || r >= H || c >= W) return false;
       i = static_cast<std::uint32_t>(r * W + c);
-      return std::isfinite(ws.x[i]);
+      return std::isfinite(ws.x[i]) && std::abs(ws.z[i] - search.height) <= search.tolerance;
     };
     int best_score = -1;
     Eigen::Vector3d best_normal = Eigen::Vector3d::UnitZ();
@@ -179,13 +191,13 @@ PlaneStatus find_support_plane(const PointCloud& layout, const HorizontalPlaneSe
     for (int it = 0; it < search.iterations; ++it) {
       // On a depth image the second and third points come from the first one's neighbourhood
       // (NAPSAC-style), so a plane that fills a small part of the view is still sampled often.
-      const std::uint32_t i0 = ws.active[pick(rng)];
+      const std::uint32_t i0 = ws.plane_candidates[pick_candidate(rng)];
       std::uint32_t i1 = 0, i2 = 0;
       if (layout.organized) {
         if (!pick_near(i0, i1) || !pick_near(i0, i2)) continue;
       } else {
-        i1 = ws.active[pick(rng)];
-        i2 = ws.active[pick(rng)];
+        i1 = ws.plane_candidates[pick_candidate(rng)];
+        i2 = ws.plane_candidates[pick_candidate(rng)];
       }
       const Eigen::Vector3d p0 = point(i0), p1 = point(i1), p2 = point(i2);
       Eigen::Vector3d n = (p1 - p0).cross(p2 - p0);
@@ -213,14 +225,22 @@ PlaneStatus find_support_plane(const PointCloud& layout, const HorizontalPlaneSe
       status = PlaneStatus::kNoHypothesis;
       break;
     }
-    // Least-squares refit on the hypothesis' inliers (a strided subset is plenty for 3 DoF).
+    // Least-squares refits on the inliers (a strided subset is plenty for 3 DoF): first within the
+    // threshold of the hypothesis, then within refit_fraction of it of the first refit. With goods
+    // packed densely little of the deck is seen, and the lowest centimetre of every wall facing
+    // the camera, within the threshold, tilted the first refit by up to 7 deg.
     const std::size_t stride = std::max<std::size_t>(1, m / 20000);
-    Moments moments;
-    for (std::size_t a = 0; a < m; a += stride) {
-      const Eigen::Vector3d p = point(ws.active[a]);
-      if (std::abs(best_normal.dot(p) - best_offset) < search.threshold) moments.add(p);
-    }
-    if (moments.count >= 3) {
+    normal = best_normal;
+    offset = best_offset;
+    centroid = Eigen::Vector3d(0, 0, best_offset / best_normal.z());
+    const double tight = search.refit_fraction * search.threshold;
+    for (const double band : {search.threshold, search.threshold, search.threshold, tight, tight}) {
+      Moments moments;
+      for (std::size_t a = 0; a < m; a += stride) {
+        const Eigen::Vector3d p = point(ws.active[a]);
+        if (std::abs(normal.dot(p) - offset) < band) moments.add(p);
+      }
+      if (moments.count < 3) break;
       Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
       eig.computeDirect(moments.covariance());
       Eigen::Vector3d n = eig.eigenvectors().col(0);
@@ -228,10 +248,6 @@ PlaneStatus find_support_plane(const PointCloud& layout, const HorizontalPlaneSe
       centroid = moments.mean();
       normal = n;
       offset = n.dot(centroid);
-    } else {
-      normal = best_normal;
-      offset = best_offset;
-      centroid = Eigen::Vector3d(0, 0, best_offset / best_normal.z());
     }
     std::size_t inliers = 0;
     const Eigen::Vector3f nf = normal.cast<float>();

@@ -44,6 +44,7 @@ struct SplitConfig {
   double min_disc_fill = 0.8;        // a disc's cells over the circle of its rim (a box top: <= 0.64)
   double disagreement_m = 0.003;     // a single top disc this far from the wall's circle replaces it         // of the 20 deg sectors just inside a hypothesis' rim, those holding top points
   double inlier_tolerance_m = 0.003;
+  double rim_band_m = 0.004;         // rim points farther off a disc's fitted circle are trimmed
   double violation_margin_m = 0.008;
   double violation_weight = 3.0;
   double local_top_radius_m = 0.015;
@@ -67,6 +68,7 @@ void visit_fields(V& v, SplitConfig& c) {
   v.field("min_top_fill", c.min_top_fill, "share of the 20 deg sectors just inside a circle's rim that must hold top points",
           Range{0.0, 1.0});
   v.field("inlier_tolerance_m", c.inlier_tolerance_m, "m, a wall point this near a circle is on it", Range{1e-4, 0.1});
+  v.field("rim_band_m", c.rim_band_m, "m, rim points farther off a top disc's fitted circle are trimmed from its fit", Range{1e-4, 0.1});
   v.field("violation_margin_m", c.violation_margin_m, "m, a wall point deeper inside a circle contradicts it", Range{1e-4, 0.1});
   v.field("violation_weight", c.violation_weight, "score lost per contradicting point", Range{0.0, 1000.0});
   v.field("local_top_radius_m", c.local_top_radius_m, "m, the neighbourhood whose highest point a top point is near",
