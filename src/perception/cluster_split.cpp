@@ -1,14 +1,13 @@
 // split_cluster (cluster_split.hpp): touching goods split into their cylinders.
 
+#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 
 #include <algorithm>
 #include <array>
-#include <numbers>
 #include <cmath>
 #include <limits>
-#include <optional>
-#include <random>
+#include <numbers>
 
 #include "apple/core/statistics.hpp"
 #include "apple/perception/detector.hpp"
@@ -17,18 +16,7 @@
 namespace apple::perception {
 namespace {
 
-constexpr std::uint8_t kWall = 1;   // below its neighbourhood's top (else a top point)
-constexpr std::uint8_t kTaken = 2;  // assigned to a cylinder already
-
-// The circle through three points, or nothing for (nearly) collinear ones.
-std::optional<Circle2> circumcircle(const Vec2& a, const Vec2& b, const Vec2& c) {
-  const Vec2 ab = b - a, ac = c - a;
-  const double d = 2.0 * (ab.x() * ac.y() - ab.y() * ac.x());
-  if (std::abs(d) < 1e-12) return std::nullopt;
-  const double ab2 = ab.squaredNorm(), ac2 = ac.squaredNorm();
-  const Vec2 center = a + Vec2(ac.y() * ab2 - ab.y() * ac2, ab.x() * ac2 - ac.x() * ab2) / d;
-  return Circle2{.center = center, .radius = (center - a).norm()};
-}
+constexpr std::uint8_t kWall = 1;  // below its neighbourhood's top (else a top point)
 
 // Marks every point below the highest point of its 3 x 3 cells (cells of local_top_radius_m) by
 // more than top_band as a wall point.
@@ -79,7 +67,7 @@ struct TopGrid {
 // two that touch at a point come apart. Labels their connected components (4-neighbour) 0, 1, ...,
 // then grows each label back over the occupied cells (breadth first) by erode + 1 cells. Returns
 // the number of labels.
-int label_discs(const TopGrid& g, int erode, DetectorWorkspace& ws) {
+int label_discs(const TopGrid& g, int erode, int min_core_cells, DetectorWorkspace& ws) {
   const int n = g.width * g.height;
   std::vector<int>& distance = ws.cell_distance;
   distance.assign(static_cast<std::size_t>(n), 0);
@@ -100,27 +88,76 @@ int label_discs(const TopGrid& g, int erode, DetectorWorkspace& ws) {
                                y == g.height - 1 ? 1 : distance[static_cast<std::size_t>(x + g.width * (y + 1))] + 1));
     }
   }
-  std::vector<int>& queue = ws.cell_queue;
-  int labels = 0;
+  // The cores: the components of the cells farther than `erode` from empty, each eroded deeper
+  // while it stays one piece; one that comes apart into two or more pieces of min_core cells is
+  // replaced by them. A convex top (a box's, a lying crest's) never comes apart; discs that touch
+  // in a neck wider than the first erosion do, at the depth of their neck.
   const std::array<int, 4> dx{1, -1, 0, 0}, dy{0, 0, 1, -1};
-  for (int start = 0; start < n; ++start) {
-    if (distance[static_cast<std::size_t>(start)] <= erode || ws.top_grid[static_cast<std::size_t>(start)] != -1) continue;
-    queue.assign(1, start);
-    ws.top_grid[static_cast<std::size_t>(start)] = labels;
-    for (std::size_t q = 0; q < queue.size(); ++q) {
-      const int x = queue[q] % g.width, y = queue[q] / g.width;
-      for (int k = 0; k < 4; ++k) {
-        const int nx = x + dx[static_cast<std::size_t>(k)], ny = y + dy[static_cast<std::size_t>(k)];
-        if (nx < 0 || ny < 0 || nx >= g.width || ny >= g.height) continue;
-        const int j = nx + g.width * ny;
-        if (distance[static_cast<std::size_t>(j)] <= erode || ws.top_grid[static_cast<std::size_t>(j)] != -1) continue;
-        ws.top_grid[static_cast<std::size_t>(j)] = labels;
-        queue.push_back(j);
-      }
+  std::vector<int>& queue = ws.cell_queue;
+  std::vector<int>& pool = ws.core_pool;
+  std::vector<int>& member = ws.cell_member;
+  std::vector<int>& seen = ws.cell_seen;
+  member.assign(static_cast<std::size_t>(n), -1);
+  seen.assign(static_cast<std::size_t>(n), -1);
+  pool.clear();
+  ws.core_parts.clear();
+  int stamp = 0;
+  // The components of the cells of pool[begin, end) (all occupied cells when begin < 0) deeper
+  // than `level`, appended to the pool; those of at least min_cells become parts at that level.
+  auto components = [&](int begin, int end, int level, int min_cells, std::vector<CorePart>& parts) {
+    const int id = stamp++;
+    if (begin >= 0) {
+      for (int c = begin; c < end; ++c) member[static_cast<std::size_t>(pool[static_cast<std::size_t>(c)])] = id;
     }
+    auto inside = [&](int j) {
+      return distance[static_cast<std::size_t>(j)] > level && seen[static_cast<std::size_t>(j)] != id &&
+             (begin >= 0 ? member[static_cast<std::size_t>(j)] == id : ws.top_grid[static_cast<std::size_t>(j)] == -1);
+    };
+    const int first = begin >= 0 ? begin : 0, last = begin >= 0 ? end : n;
+    for (int c = first; c < last; ++c) {
+      const int start = begin >= 0 ? pool[static_cast<std::size_t>(c)] : c;
+      if (!inside(start)) continue;
+      queue.assign(1, start);
+      seen[static_cast<std::size_t>(start)] = id;
+      for (std::size_t q = 0; q < queue.size(); ++q) {
+        const int x = queue[q] % g.width, y = queue[q] / g.width;
+        for (std::size_t k = 0; k < 4; ++k) {
+          const int nx = x + dx[k], ny = y + dy[k];
+          if (nx < 0 || ny < 0 || nx >= g.width || ny >= g.height || !inside(nx + g.width * ny)) continue;
+          seen[static_cast<std::size_t>(nx + g.width * ny)] = id;
+          queue.push_back(nx + g.width * ny);
+        }
+      }
+      if (static_cast<int>(queue.size()) < min_cells) continue;
+      const int part_begin = static_cast<int>(pool.size());
+      pool.insert(pool.end(), queue.begin(), queue.end());
+      parts.push_back({.begin = part_begin, .end = static_cast<int>(pool.size()), .level = level});
+    }
+  };
+  std::vector<CorePart>& parts = ws.core_parts;
+  components(-1, -1, erode, 1, parts);
+  std::vector<CorePart>& deeper = ws.core_deeper;
+  int labels = 0;
+  ws.core_level.clear();
+  while (!parts.empty()) {
+    const CorePart part = parts.back();
+    parts.pop_back();
+    bool came_apart = false;
+    for (int level = part.level + 1;; ++level) {
+      deeper.clear();
+      components(part.begin, part.end, level, min_core_cells, deeper);
+      if (deeper.size() >= 2) {
+        parts.insert(parts.end(), deeper.begin(), deeper.end());
+        came_apart = true;
+      }
+      if (deeper.size() != 1) break;
+    }
+    if (came_apart) continue;
+    for (int c = part.begin; c < part.end; ++c) ws.top_grid[static_cast<std::size_t>(pool[static_cast<std::size_t>(c)])] = labels;
+    ws.core_level.push_back(part.level);
     ++labels;
   }
-  // Grow the cores back by what the erosion took (and a cell), not farther: a neighbour's rim
+  // Grow the cores back by what their erosion took (and a cell), not farther: a neighbour's rim
   // joined to this top stays out.
   queue.clear();
   std::vector<int>& steps = ws.cell_steps;
@@ -129,14 +166,15 @@ int label_discs(const TopGrid& g, int erode, DetectorWorkspace& ws) {
     if (ws.top_grid[static_cast<std::size_t>(i)] >= 0) queue.push_back(i);
   }
   for (std::size_t q = 0; q < queue.size(); ++q) {
-    if (steps[static_cast<std::size_t>(queue[q])] > erode) continue;
+    const int label = ws.top_grid[static_cast<std::size_t>(queue[q])];
+    if (steps[static_cast<std::size_t>(queue[q])] > ws.core_level[static_cast<std::size_t>(label)]) continue;
     const int x = queue[q] % g.width, y = queue[q] / g.width;
     for (int k = 0; k < 4; ++k) {
       const int nx = x + dx[static_cast<std::size_t>(k)], ny = y + dy[static_cast<std::size_t>(k)];
       if (nx < 0 || ny < 0 || nx >= g.width || ny >= g.height) continue;
       const int j = nx + g.width * ny;
       if (ws.top_grid[static_cast<std::size_t>(j)] != -1) continue;
-      ws.top_grid[static_cast<std::size_t>(j)] = ws.top_grid[static_cast<std::size_t>(queue[q])];
+      ws.top_grid[static_cast<std::size_t>(j)] = label;
       steps[static_cast<std::size_t>(j)] = steps[static_cast<std::size_t>(queue[q])] + 1;
       queue.push_back(j);
     }
@@ -175,7 +213,8 @@ std::size_t split_cluster(std::span<const std::uint32_t> indices, const SupportP
     if ((ws.point_flags[k] & kWall) == 0) ws.top_grid[static_cast<std::size_t>(grid.index(ws.plane_points[k].head<2>()))] = -1;
   }
   const int erode = std::max(1, static_cast<int>(std::lround(sc.erode_m / grid.cell)));
-  const int labels = std::min(label_discs(grid, erode, ws), sc.max_cylinders);
+  const int min_core_cells = std::max(1, static_cast<int>(std::numbers::pi * std::pow(sc.min_core_radius_m / grid.cell, 2)));
+  const int labels = std::min(label_discs(grid, erode, min_core_cells, ws), sc.max_cylinders);
 
   std::size_t found = 0;
   for (int label = 0; label < labels; ++label) {
@@ -208,20 +247,37 @@ std::size_t split_cluster(std::span<const std::uint32_t> indices, const SupportP
     Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
     std::size_t points = 0;
     ws.top.clear();
+    // The top's heights as a quadric z = c0 + c1 u + c2 v + c3 u^2 + c4 u v + c5 v^2 around the
+    // centre: its curvature tells a flat top from a lying cylinder's crest, whose band of top
+    // points an erosion can cut into disc-like pieces (noise hides a crest's 5-10 mm from a
+    // height spread, not from 10^3 points fitted).
+    Eigen::Matrix<double, 6, 6> normal = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 1> rhs = Eigen::Matrix<double, 6, 1>::Zero();
     for (std::size_t k = 0; k < ws.plane_points.size(); ++k) {
       const Eigen::Vector3d& q = ws.plane_points[k];
       const double d = (q.head<2>() - center).norm();
-      if (d > radius + sc.inlier_tolerance_m) continue;
+      if (d > radius + sc.disc_margin_m) continue;
       const Eigen::Vector3d p = plane.T_world_plane * q;
       sum3 += p;
       outer += p * p.transpose();
       ++points;
-      if ((ws.point_flags[k] & kWall) == 0 && d < 0.8 * radius) ws.scratch.push_back(q.z());
+      if ((ws.point_flags[k] & kWall) == 0 && d < 0.8 * radius) {
+        ws.scratch.push_back(q.z());
+        const double u = q.x() - center.x(), v = q.y() - center.y();
+        const Eigen::Matrix<double, 6, 1> row = (Eigen::Matrix<double, 6, 1>() << 1.0, u, v, u * u, u * v, v * v).finished();
+        normal.selfadjointView<Eigen::Lower>().rankUpdate(row);
+        rhs += row * q.z();
+      }
       ws.top.push_back(q.head<2>());
     }
     if (ws.scratch.size() < sc.min_top_points) continue;
     const double height = quantile_in_place(ws.scratch, 0.5);
     if (quantile_in_place(ws.scratch, 0.9) - quantile_in_place(ws.scratch, 0.1) > sc.flat_top_m || height < config.min_height) continue;
+    const Eigen::Matrix<double, 6, 1> quadric = normal.selfadjointView<Eigen::Lower>().ldlt().solve(rhs);
+    // The Hessian [2 c3, c4; c4, 2 c5]'s eigenvalue of largest magnitude, in closed form.
+    const double mean_curvature = quadric[3] + quadric[5];
+    const double curvature = std::abs(mean_curvature) + std::hypot(quadric[3] - quadric[5], quadric[4]);
+    if (!quadric.allFinite() || curvature > sc.max_top_curvature_per_m) continue;
     // The centre from the disc's outline where it meets empty cells, not the cells' centroid: a
     // top cut by a neighbour or by the image border lost cells on one side, which moved the
     // centroid by up to 7 mm. The outline cells fitted geometrically (every cell of the disc
@@ -245,15 +301,16 @@ std::size_t split_cluster(std::span<const std::uint32_t> indices, const SupportP
       std::erase_if(ws.wall, [&](const Vec2& p) { return std::abs((p - outline_circle.center).norm() - outline_circle.radius) > sc.rim_band_m; });
     }
     if (ws.wall.size() < sc.min_top_points) continue;
+    double outline_residual = 0.0;
+    for (const Vec2& p : ws.wall) outline_residual += std::pow((p - outline_circle.center).norm() - outline_circle.radius, 2);
+    const double outline_rms = std::sqrt(outline_residual / static_cast<double>(ws.wall.size()));
     Circle2 circle{.center = outline_circle.center, .radius = radius};
     ws.scratch.clear();
     for (const Vec2& p : ws.top) ws.scratch.push_back((p - circle.center).norm());
     circle.radius = quantile_in_place(ws.scratch, 0.98);
     if (circle.radius < config.r_min || circle.radius > config.r_max) continue;
     std::erase_if(ws.top, [&](const Vec2& p) { return (p - circle.center).norm() < 0.8 * circle.radius; });
-    double residual = 0.0;
-    for (const Vec2& p : ws.top) residual += std::pow((p - circle.center).norm() - circle.radius, 2);
-    circle.rms_error = ws.top.empty() ? 0.0 : std::sqrt(residual / static_cast<double>(ws.top.size()));
+    circle.rms_error = outline_rms;
     const CircleSupport support = circle_support(ws.top, circle, sc.min_sector_points);
     DetectedCylinder cylinder;
     cylinder.axis = plane.plane.normal;

@@ -226,15 +226,14 @@ struct DetectorWorkspace {
   Clusters clusters;
   std::vector<double> scratch;
   std::vector<Vec2> wall, top;
-  // split_cluster's: the cluster in the plane frame, which points are wall and which taken, the
-  // local-top grid.
+  // split_cluster's: the cluster in the plane frame, which points are wall, the local-top grid,
+  // the tops' cells (labels, distances, queues) and a disc's inner cells.
   std::vector<Eigen::Vector3d> plane_points;
   std::vector<std::uint8_t> point_flags;
   std::vector<float> cell_top;
-  std::vector<std::uint32_t> candidates, top_candidates;
-  std::vector<Circle2> circles;
-  std::vector<int> owner;
-  std::vector<int> top_grid, cell_distance, cell_queue, cell_steps;
+  std::vector<int> top_grid, cell_distance, cell_queue, cell_steps, cell_member, cell_seen;
+  std::vector<int> core_pool, core_level;
+  std::vector<CorePart> core_parts, core_deeper;
   std::vector<Vec2> disc_interior;
 };
 
@@ -256,9 +255,9 @@ ClusterVerdict analyze_cluster(std::span<const std::uint32_t> indices, const Sup
                                const DetectorConfig& config, DetectorWorkspace& workspace,
                                DetectedCylinder& cylinder);
 
-/// Stage 5b (cluster_split.hpp): a cluster analyze_cluster called kNotRound or kTooWide, split
-/// into the upright cylinders whose walls it holds; they are appended to `cylinders` (split = true).
-/// Returns how many. Deterministic (config.split.seed).
+/// Stage 5b (cluster_split.hpp): a cluster analyze_cluster did not reject as tilted or too low,
+/// split into the upright cylinders whose top discs it holds; they are appended to `cylinders`
+/// (split = true). Returns how many. Deterministic.
 std::size_t split_cluster(std::span<const std::uint32_t> indices, const SupportPlane& plane, const DetectorConfig& config,
                           DetectorWorkspace& workspace, std::vector<DetectedCylinder>& cylinders);
 
