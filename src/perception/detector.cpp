@@ -524,8 +524,8 @@ DetectionResult detect_objects(const PointCloud& cloud, const Eigen::Isometry3d&
                           (result.cylinders[first].center - cylinder.center).norm() > config.split.disagreement_m;
     if (split >= 2 || (split == 1 && (verdict != ClusterVerdict::kCylinder || disagree))) {
       ++result.split_clusters;
-      for (std::size_t c = first; c < result.cylinders.size(); ++c) {
-        result.cylinders[c].touches_border = cloud.organized && touches_border(indices, cloud, &result.cylinders[c], result.plane, ws);
+      for (std::size_t s = first; s < result.cylinders.size(); ++s) {
+        result.cylinders[s].touches_border = cloud.organized && touches_border(indices, cloud, &result.cylinders[s], result.plane, ws);
       }
       continue;
     }
