@@ -45,6 +45,19 @@ SceneObject box(double x, double y, double top, Eigen::Vector3d size, double yaw
   return o;
 }
 
+// The detection whose centre is nearest `object`'s, and that distance (nullptr when none).
+const DetectedCylinder* nearest_detection(const DetectionResult& result, const SceneObject& object, double& distance) {
+  const DetectedCylinder* nearest = nullptr;
+  distance = std::numeric_limits<double>::infinity();
+  for (const auto& c : result.cylinders) {
+    if ((c.center - object.center()).norm() < distance) {
+      distance = (c.center - object.center()).norm();
+      nearest = &c;
+    }
+  }
+  return nearest;
+}
+
 // A camera `above` m over (0, 0, top), tilted by `tilt` rad towards +x.
 Eigen::Isometry3d camera_over(double top, double above, double tilt) {
   const Eigen::Vector3d target(0, 0, top);
@@ -121,14 +134,8 @@ TEST(Detector, SplitsTouchingCylinders) {
     EXPECT_GE(result.split_clusters, 2u);
     ASSERT_EQ(result.cylinders.size(), objects.size());
     for (const auto& object : objects) {
-      double best = 1e9;
-      const DetectedCylinder* nearest = nullptr;
-      for (const auto& c : result.cylinders) {
-        if ((c.center - object.center()).norm() < best) {
-          best = (c.center - object.center()).norm();
-          nearest = &c;
-        }
-      }
+      double best = 0.0;
+      const DetectedCylinder* nearest = nearest_detection(result, object, best);
       ASSERT_NE(nearest, nullptr);
       EXPECT_LT(best, 0.003);
       EXPECT_NEAR(nearest->radius, r, 0.002);
@@ -150,14 +157,8 @@ TEST(Detector, StrongTiltAndAFarCamera) {
     ASSERT_EQ(result.status, DetectionStatus::kFound);
     ASSERT_EQ(result.cylinders.size(), 3u);
     for (const auto& object : objects) {
-      double best = 1e9;
-      const DetectedCylinder* nearest = nullptr;
-      for (const auto& c : result.cylinders) {
-        if ((c.center - object.center()).norm() < best) {
-          best = (c.center - object.center()).norm();
-          nearest = &c;
-        }
-      }
+      double best = 0.0;
+      const DetectedCylinder* nearest = nearest_detection(result, object, best);
       ASSERT_NE(nearest, nullptr);
       EXPECT_NEAR(nearest->radius, object.cylinder.radius, 0.003);
       EXPECT_NEAR(nearest->height, object.cylinder.height, 0.01);
