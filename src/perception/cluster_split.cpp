@@ -63,10 +63,10 @@ struct TopGrid {
   }
 };
 
-// Cells farther than `erode` cells (city-block) from any empty cell: the top discs shrunk, so that
-// two that touch at a point come apart. Labels their connected components (4-neighbour) 0, 1, ...,
-// then grows each label back over the occupied cells (breadth first) by erode + 1 cells. Returns
-// the number of labels.
+// The top discs labelled 0, 1, ... in ws.top_grid: cores of cells far from any empty cell (a
+// city-block distance transform), split where a deeper erosion splits them (below), then each
+// label grown back over the occupied cells (breadth first) by its core's depth and a cell.
+// ws.core_level holds each label's depth. Returns the number of labels.
 int label_discs(const TopGrid& g, int erode, int min_core_cells, DetectorWorkspace& ws) {
   const int n = g.width * g.height;
   std::vector<int>& distance = ws.cell_distance;
