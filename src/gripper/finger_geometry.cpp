@@ -38,13 +38,14 @@ double held_axis_x(const catalog::FingerGeometry& finger, double radius_m, doubl
   return std::max(front, finger.pivot_x_m + (radius_m + finger.pad_offset_m - compression_m - finger.pivot_y_m * std::sin(theta_rad)) / c);
 }
 
-double closing_sweep_clearance(const catalog::FingerGeometry& finger, double closed_rad, const Eigen::Vector2d& p_palm, double radius_m) {
+double sweep_clearance(const catalog::FingerGeometry& finger, double from_rad, double to_rad, const Eigen::Vector2d& p_palm, double radius_m) {
   // 0.01 rad steps: at the 0.15 m fingertip the sweep moves 1.5 mm between samples.
   constexpr double kStep = 0.01;
+  const double low = std::min(from_rad, to_rad), high = std::max(from_rad, to_rad);
   double clearance = std::numeric_limits<double>::infinity();
-  const int steps = static_cast<int>(std::ceil(std::max(closed_rad, 0.0) / kStep));
+  const int steps = static_cast<int>(std::ceil((high - low) / kStep));
   for (int i = 0; i <= steps; ++i) {
-    const double theta = std::min(i * kStep, closed_rad);
+    const double theta = std::min(low + i * kStep, high);
     for (const double side : {1.0, -1.0}) {
       const Eigen::Vector2d pivot(finger.pivot_x_m, side * finger.pivot_y_m);
       const Eigen::Vector2d u(std::sin(theta), side * std::cos(theta));
@@ -54,6 +55,10 @@ double closing_sweep_clearance(const catalog::FingerGeometry& finger, double clo
     }
   }
   return clearance;
+}
+
+double closing_sweep_clearance(const catalog::FingerGeometry& finger, double closed_rad, const Eigen::Vector2d& p_palm, double radius_m) {
+  return sweep_clearance(finger, 0.0, std::max(closed_rad, 0.0), p_palm, radius_m);
 }
 
 }  // namespace apple::gripper

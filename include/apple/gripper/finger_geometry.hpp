@@ -28,8 +28,14 @@ namespace apple::gripper {
 [[nodiscard]] double held_axis_x(const catalog::FingerGeometry& finger, double radius_m, double theta_rad, double compression_m = 0.0);
 
 /// Smallest distance (m) between the fingers' bodies (lines thickened by the pad offset on the pad
-/// side, the back offset behind), swept from fully open to `closed_rad`, and a disc of `radius_m` centred at `p_palm`
-/// (palm frame, z ignored). Negative: the fingers pass through the disc.
+/// side, the back offset behind), swept through every opening between `from_rad` and `to_rad`
+/// (either order; equal: the fingers standing at that opening, as a pre-shaped hand approaches),
+/// and a disc of `radius_m` centred at `p_palm` (palm frame, z ignored). Negative: the fingers pass
+/// through the disc.
+[[nodiscard]] double sweep_clearance(const catalog::FingerGeometry& finger, double from_rad, double to_rad, const Eigen::Vector2d& p_palm,
+                                     double radius_m);
+
+/// sweep_clearance from fully open (θ = 0) to `closed_rad`: a hand that closes from fully open.
 [[nodiscard]] double closing_sweep_clearance(const catalog::FingerGeometry& finger, double closed_rad, const Eigen::Vector2d& p_palm,
                                              double radius_m);
 

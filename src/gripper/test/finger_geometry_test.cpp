@@ -90,6 +90,28 @@ TEST(FingerGeometry, SweepClearanceMatchesDenseSampling) {
   }
 }
 
+// A pre-shaped hand sweeps only the openings between its pre-shape and the contact: the minimum
+// over those of the standing fingers' clearance (sampled at 1,000 openings), in either order,
+// and never less clear than the sweep from fully open.
+TEST(FingerGeometry, SweepFromAPreShapeIsTheMinimumOverItsOpenings) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> angle(0.0, 1.4), px(-0.05, 0.3), py(-0.25, 0.25), radius(0.02, 0.045);
+  for (int trial = 0; trial < 100; ++trial) {
+    const double a = angle(rng), b = angle(rng), r = radius(rng);
+    const Eigen::Vector2d p(px(rng), py(rng));
+    double sampled = std::numeric_limits<double>::infinity();
+    const double low = std::min(a, b), high = std::max(a, b);
+    for (int i = 0; i <= 1000; ++i) {
+      const double theta = low + (high - low) * i / 1000.0;
+      sampled = std::min(sampled, sweep_clearance(kFinger, theta, theta, p, r));
+    }
+    EXPECT_NEAR(sweep_clearance(kFinger, a, b, p, r), sampled, 1.6e-3) << "p " << p.transpose() << " θ " << a << ".." << b;
+    EXPECT_DOUBLE_EQ(sweep_clearance(kFinger, a, b, p, r), sweep_clearance(kFinger, b, a, p, r));
+    // Up to the sampling (the two sweeps sample different openings, 0.01 rad apart).
+    EXPECT_GE(sweep_clearance(kFinger, low, high, p, r) + 1.6e-3, closing_sweep_clearance(kFinger, high, p, r));
+  }
+}
+
 TEST(FingerGeometry, SweepReachesTheTargetAtContact) {
   // At the contact angle the pad touches the target: the swept clearance to the target disc is zero
   // (the pad side faces it).
