@@ -64,7 +64,9 @@ TEST(ReachMap, AgreesWithTheSkillsOwnTestBetweenItsCells) {
     ASSERT_EQ(std::isnan(direct), std::isnan(mapped)) << p.transpose();
     // A cell is 2 cm wide; the wrist's distance changes by at most the distance moved (plus the
     // approach direction's 1 deg sampling).
-    if (!std::isnan(direct)) EXPECT_NEAR(mapped, direct, 0.02 * std::numbers::sqrt2 + 0.01) << p.transpose();
+    if (!std::isnan(direct)) {
+      EXPECT_NEAR(mapped, direct, 0.02 * std::numbers::sqrt2 + 0.01) << p.transpose();
+    }
     reachable += map.reachable(p) ? 1 : 0;
   }
   EXPECT_GT(reachable, 100);
@@ -96,7 +98,7 @@ Layout random_layout(std::mt19937_64& rng) {
 // Whether any stand beside the pallet (along a side, the pallet on the right, the outline clear of
 // it), sampled every centimetre, reaches `good` with `margin_m`.
 bool some_stand_reaches(const Pose2& pallet, const Eigen::Vector2d& good, double right_extent_m, const StandConfig& config, double margin_m) {
-  for (const Eigen::Vector2d n : {Eigen::Vector2d(0, 1), Eigen::Vector2d(0, -1), Eigen::Vector2d(1, 0), Eigen::Vector2d(-1, 0)}) {
+  for (const Eigen::Vector2d& n : {Eigen::Vector2d(0, 1), Eigen::Vector2d(0, -1), Eigen::Vector2d(1, 0), Eigen::Vector2d(-1, 0)}) {
     const Eigen::Vector2d t(n.y(), -n.x());
     const double across = n.y() != 0.0 ? 0.4 : 0.6, along = n.y() != 0.0 ? 0.6 : 0.4;
     const double nearest = across + right_extent_m + config.clearance_m;
@@ -169,7 +171,7 @@ TEST(Stands, TheGreedyChoiceIsAsFewAsAnExhaustiveSearch) {
     // The same candidates, by their definition: along each side, the pallet on the right, every
     // 2 cm (the pallet stands at the origin, unturned).
     std::vector<std::vector<int>> candidates;
-    for (const Eigen::Vector2d n : {Eigen::Vector2d(0, 1), Eigen::Vector2d(0, -1), Eigen::Vector2d(1, 0), Eigen::Vector2d(-1, 0)}) {
+    for (const Eigen::Vector2d& n : {Eigen::Vector2d(0, 1), Eigen::Vector2d(0, -1), Eigen::Vector2d(1, 0), Eigen::Vector2d(-1, 0)}) {
       const Eigen::Vector2d t(n.y(), -n.x());
       const double across = n.y() != 0.0 ? 0.4 : 0.6, along = n.y() != 0.0 ? 0.6 : 0.4;
       for (double u = -along - config.overhang_m; u <= along + config.overhang_m + 1e-9; u += config.step_m) {
