@@ -240,7 +240,7 @@ std::size_t split_cluster(std::span<const std::uint32_t> indices, const SupportP
     if (ws.wall.size() < config.min_wall_points) continue;
     const double radius = quantile_in_place(ws.scratch, 0.98);
     const double area = static_cast<double>(cells) * grid.cell * grid.cell;
-    if (radius < config.r_min || radius > config.r_max || area < sc.min_disc_fill * std::numbers::pi * radius * radius) continue;
+    if (radius < config.r_min || radius > 2.0 * config.r_max) continue;
     // A flat top: its points within 0.8 r.
     ws.scratch.clear();
     Eigen::Vector3d sum3 = Eigen::Vector3d::Zero();
@@ -308,7 +308,10 @@ std::size_t split_cluster(std::span<const std::uint32_t> indices, const SupportP
     ws.scratch.clear();
     for (const Vec2& p : ws.top) ws.scratch.push_back((p - circle.center).norm());
     circle.radius = quantile_in_place(ws.scratch, 0.98);
-    if (circle.radius < config.r_min || circle.radius > config.r_max) continue;
+    if (circle.radius < config.r_min || circle.radius > config.r_max ||
+        area < sc.min_disc_fill * std::numbers::pi * circle.radius * circle.radius) {
+      continue;
+    }
     std::erase_if(ws.top, [&](const Vec2& p) { return (p - circle.center).norm() < 0.8 * circle.radius; });
     circle.rms_error = outline_rms;
     const CircleSupport support = circle_support(ws.top, circle, sc.min_sector_points);

@@ -67,15 +67,11 @@ Eigen::Isometry3d camera_over(double top, double above, double tilt) {
 TEST(Detector, FindsWhatTheGeneratorPlacedOn50Scenes) {
   DetectionEvalConfig config{.scenes = 50, .seed = 11};
   const DetectionEvalResult r = evaluate_detection(config);
-  std::size_t false_positives = 0;
   for (const auto& s : r.per_scene) {
     SCOPED_TRACE(::testing::Message() << "scene seed " << s.seed);
-    EXPECT_LE(s.false_positives, 1u);
+    EXPECT_EQ(s.false_positives, 0u);
     EXPECT_NE(s.status, DetectionStatus::kNoPlane);
-    false_positives += s.false_positives;
   }
-  // A box top can split into a disc-like piece (one in these 50 scenes; docs/perception.md).
-  EXPECT_LE(false_positives, 1u);
   EXPECT_GT(r.required, 100u);
   EXPECT_GE(r.recall, 0.98);
   EXPECT_GE(r.precision, 0.99);
