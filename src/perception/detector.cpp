@@ -518,10 +518,13 @@ DetectionResult detect_objects(const PointCloud& cloud, const Eigen::Isometry3d&
     const std::size_t first = result.cylinders.size();
     const bool splittable = verdict == ClusterVerdict::kCylinder || verdict == ClusterVerdict::kNotRound || verdict == ClusterVerdict::kTooWide;
     const std::size_t split = config.split.enabled && splittable ? split_cluster(indices, result.plane, config, ws, result.cylinders) : 0;
-    // One top disc that disagrees with the wall's circle: the cluster holds another object's wall
-    // (seen in the gap over this one's top); the disc is this object's alone.
+    // One top disc that disagrees with a wall circle that fits its points loosely: the cluster
+    // holds another object's wall (seen in the gap over this one's top); the disc is this
+    // object's alone. A wall circle that fits within trusted_wall_rms_m stays: the disc was cut
+    // (a taller neighbour hides part of the top), and its outline there is no rim.
     const bool disagree = split == 1 && verdict == ClusterVerdict::kCylinder &&
-                          (result.cylinders[first].center - cylinder.center).norm() > config.split.disagreement_m;
+                          (result.cylinders[first].center - cylinder.center).norm() > config.split.disagreement_m &&
+                          cylinder.circle_rms > config.split.trusted_wall_rms_m;
     if (split >= 2 || (split == 1 && (verdict != ClusterVerdict::kCylinder || disagree))) {
       ++result.split_clusters;
       for (std::size_t s = first; s < result.cylinders.size(); ++s) {

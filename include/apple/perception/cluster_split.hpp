@@ -47,7 +47,8 @@ struct SplitConfig {
   double min_disc_fill = 0.8;        // a disc's cells over the circle of its rim (a box top: <= 0.64)
   double rim_band_m = 0.004;         // outline cells farther off the fitted circle are trimmed
   double disc_margin_m = 0.003;      // a disc's points: within its radius and this of its centre
-  double disagreement_m = 0.003;     // a single disc this far from the wall's circle replaces it
+  double disagreement_m = 0.003;     // a single disc this far from the wall's circle replaces it,
+  double trusted_wall_rms_m = 0.002; // unless the wall's points fit that circle within this
   int min_sector_points = 3;         // a 10 deg sector of the rim counts as seen with these
   std::size_t min_top_points = 10;
   double flat_top_m = 0.008;
@@ -69,6 +70,8 @@ void visit_fields(V& v, SplitConfig& c) {
   v.field("rim_band_m", c.rim_band_m, "m, outline cells farther off a disc's fitted circle are trimmed from its fit", Range{1e-4, 0.1});
   v.field("disc_margin_m", c.disc_margin_m, "m, a disc's points lie within its radius and this of its centre", Range{0.0, 0.1});
   v.field("disagreement_m", c.disagreement_m, "m, a single disc this far from the wall's circle replaces that circle", Range{0.0, 0.1});
+  v.field("trusted_wall_rms_m", c.trusted_wall_rms_m, "m, a wall circle fitting its points within this is kept over a disagreeing disc",
+          Range{0.0, 0.1});
   v.field("min_sector_points", c.min_sector_points, "points a 10 deg sector of the rim needs to count as seen", Range{1, 100000});
   v.field("min_top_points", c.min_top_points, "top points within 0.8 r a split cylinder needs", Range{1, 1e6});
   v.field("flat_top_m", c.flat_top_m, "m, the 10-90 % spread of a split cylinder's top heights, at most", Range{1e-4, 0.2});
