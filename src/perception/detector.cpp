@@ -225,10 +225,11 @@ PlaneStatus find_support_plane(const PointCloud& layout, const HorizontalPlaneSe
       status = PlaneStatus::kNoHypothesis;
       break;
     }
-    // Least-squares refits on the inliers (a strided subset is plenty for 3 DoF): first within the
-    // threshold of the hypothesis, then within refit_fraction of it of the first refit. With goods
-    // packed densely little of the deck is seen, and the lowest centimetre of every wall facing
-    // the camera, within the threshold, tilted the first refit by up to 7 deg.
+    // Least-squares refits on the inliers (a strided subset is plenty for 3 DoF), each on the last
+    // estimate's: three within the threshold (a tilted hypothesis turns onto the deck), then two
+    // within refit_fraction of it. With goods packed densely little of the deck is seen, and the
+    // lowest centimetre of every wall facing the camera, within the threshold, tilted a single
+    // refit by up to 7 deg.
     const std::size_t stride = std::max<std::size_t>(1, m / 20000);
     normal = best_normal;
     offset = best_offset;
