@@ -42,7 +42,7 @@ struct HorizontalPlaneSearch {
   double tolerance = 0.05;         // m, accepted |plane height - height|
   double max_tilt = 0.1745;        // rad (10 deg), largest angle of the plane normal from world z
   double threshold = 0.012;        // m, inlier distance of the plane
-  double refit_fraction = 0.35;    // the second least-squares refit takes points within this share of it
+  double refit_fraction = 0.35;    // the last two least-squares refits take points within this share of it
   int iterations = 200;            // hypotheses per attempt
   int sample_window_px = 40;       // organized clouds: 2nd and 3rd sample within this many pixels
   int score_points = 1000;         // random points that score each hypothesis
@@ -59,7 +59,7 @@ struct DetectorConfig {
   double e_pallet = 0.05;         // m, accepted |plane height - h_pallet|
   double alpha = 0.1745;          // rad (10 deg), largest angle of the plane normal from world z
   double plane_threshold = 0.012; // m, inlier distance of the plane
-  double plane_refit_fraction = 0.35;  // the plane's second refit: points within this share of the threshold
+  double plane_refit_fraction = 0.35;  // the plane's last two refits: points within this share of the threshold
   int ransac_iterations = 200;    // hypotheses per attempt
   int sample_window_px = 40;      // organized clouds: 2nd and 3rd sample within this many pixels
   int ransac_score_points = 3000; // random points that score each hypothesis (1000 scored a plane through walls 6 deg tilted
@@ -98,7 +98,7 @@ void visit_fields(V& v, DetectorConfig& c) {
   v.field("e_pallet", c.e_pallet, "m, accepted |plane height - h_pallet|", Range{0.0, 10.0});
   v.field("alpha", c.alpha, "rad, largest angle of the plane normal from world z", Range{0.0, 1.5});
   v.field("plane_threshold", c.plane_threshold, "m, inlier distance of the plane", Range{1e-4, 1.0});
-  v.field("plane_refit_fraction", c.plane_refit_fraction, "the plane's second least-squares refit takes the points within this share of the threshold",
+  v.field("plane_refit_fraction", c.plane_refit_fraction, "the plane's last two least-squares refits take the points within this share of the threshold",
           Range{0.05, 1.0});
   v.field("ransac_iterations", c.ransac_iterations, "plane hypotheses per attempt", Range{1, 100000});
   v.field("sample_window_px", c.sample_window_px, "pixels, organized clouds: 2nd and 3rd sample within this window",
