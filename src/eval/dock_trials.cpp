@@ -40,7 +40,7 @@ class DockTrialRunner::Impl {
     // room behind the pallet for the fork tips, which reach past it.
     const auto loading = std::find_if(hall.zones.begin(), hall.zones.end(), [](const sim::ZoneSpec& z) { return z.name == "loading"; });
     if (loading == hall.zones.end()) throw std::invalid_argument(fmt::format("dock trials: scenario '{}' has no loading zone", hall.name));
-    const double tips_past_pallet_m = geometry.fork_length_m - geometry.pallet_depth_m - config.dock.docking.backrest_gap_m;
+    const double tips_past_pallet_m = nav::fork_tips_past_pallet_m(geometry, config.dock.docking);
     nominal_ = {loading->min_m.x() + 0.5 * half.length_m + config.max_pallet_offset_m + tips_past_pallet_m + config.planner.clearance_m + 0.3,
                 0.5 * (loading->min_m.y() + loading->max_m.y()), std::numbers::pi};
     look_pose_ = compose(nav::approach_pose(nominal_, geometry, config.dock.docking), {config.look_back_m, 0.0, 0.0});

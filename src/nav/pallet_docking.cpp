@@ -74,6 +74,10 @@ Pose2 docked_pose(const Pose2& pallet, const DockingGeometry& geometry, const Do
   return {pallet.x_m - centre_x * std::cos(heading), pallet.y_m - centre_x * std::sin(heading), heading};
 }
 
+double fork_tips_past_pallet_m(const DockingGeometry& geometry, const DockingConfig& config) {
+  return geometry.fork_length_m - geometry.pallet_depth_m - config.backrest_gap_m;
+}
+
 Pose2 approach_pose(const Pose2& pallet, const DockingGeometry& geometry, const DockingConfig& config) {
   const Pose2 docked = docked_pose(pallet, geometry, config);
   const double back_off = entry_remaining_m(geometry, config) + config.approach_gap_m;

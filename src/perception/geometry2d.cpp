@@ -194,16 +194,4 @@ CircleSupport circle_support(std::span<const Vec2> rim, const Circle2& circle, i
   return support;
 }
 
-double line_rms(std::span<const Vec2> points) {
-  if (points.size() < 2) return 0.0;
-  Vec2 mean = Vec2::Zero();
-  for (const Vec2& p : points) mean += p;
-  mean /= static_cast<double>(points.size());
-  Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
-  for (const Vec2& p : points) scatter += (p - mean) * (p - mean).transpose();
-  // The smallest eigenvalue of the scatter is the squared residual sum across the best line.
-  const double smallest = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(scatter, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
-  return std::sqrt(std::max(0.0, smallest) / static_cast<double>(points.size()));
-}
-
 }  // namespace apple::perception

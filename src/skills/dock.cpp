@@ -209,7 +209,7 @@ const TruckSkillOutput& DockSkill::tick(const TruckSkillInput& input) {
         if (const std::optional<Pose2> stuck = insertion_obstructed_at(report_.pallet_map)) {
           const Pose2 docked = nav::docked_pose(report_.pallet_map, geometry_, config_.docking);
           const double short_m = std::hypot(stuck->x_m - docked.x_m, stuck->y_m - docked.y_m);
-          const double tips_past_m = geometry_.fork_length_m - geometry_.pallet_depth_m - config_.docking.backrest_gap_m;
+          const double tips_past_m = nav::fork_tips_past_pallet_m(geometry_, config_.docking);
           finish(DockOutcome::kObstructed,
                  fmt::format("found at ({:.2f}, {:.2f}) m, but driven in, {:.2f} m short of docked, the truck would meet an obstacle "
                              "of the grid (within its {:.2f} m clearance); its fork tips reach {:.2f} m past the pallet",

@@ -82,6 +82,8 @@ struct DockingConfig {
 /// The pose in front of `pallet` from which the insertion starts: on the docked pose's line, the
 /// fork tips approach_gap_m from the pallet's face.
 [[nodiscard]] Pose2 approach_pose(const Pose2& pallet, const DockingGeometry& geometry, const DockingConfig& config);
+/// How far the fork tips reach past the pallet's far side, docked (negative: they end inside it).
+[[nodiscard]] double fork_tips_past_pallet_m(const DockingGeometry& geometry, const DockingConfig& config);
 
 enum class [[nodiscard]] DockStatus : std::uint8_t {
   kInserting,

@@ -88,7 +88,7 @@ struct DetectorConfig {
   std::size_t max_fit_points = 3000;  // per cluster; larger clusters are evenly subsampled
   double min_disc_fill = 0.8;     // top-only view: hull area / circle area of a disc (box: <= 0.64)
 
-  // Touching goods: a cluster that is not round or too wide, split into the cylinders it holds.
+  // Touching goods: a cluster that could hold more than one cylinder, split into the cylinders it holds.
   SplitConfig split{};
 };
 

@@ -66,7 +66,4 @@ struct CircleSupport {
 };
 [[nodiscard]] CircleSupport circle_support(std::span<const Vec2> rim, const Circle2& circle, int min_sector_points = 1);
 
-/// RMS distance of `points` from their least-squares line (0 for fewer than two).
-[[nodiscard]] double line_rms(std::span<const Vec2> points);
-
 }  // namespace apple::perception
