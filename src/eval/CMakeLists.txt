@@ -1,7 +1,7 @@
 # eval: evaluations in simulation behind `apple eval` (randomized grasp trials) and `apple map build`
 # (the mapping drive).
 apple_add_library(eval SOURCES grasp_trial.cpp route_drive.cpp trajectory_error.cpp mapping_drive.cpp localize_drive.cpp plan_queries.cpp localized_truck.cpp tracking_drive.cpp dock_trials.cpp stand_trials.cpp
-  DEPS apple::core apple::interfaces apple::robot apple::hqp apple::control apple::grasp apple::gripper apple::perception apple::runtime apple::skills apple::executive apple::sim apple::nav
+  DEPS apple::core apple::catalog apple::interfaces apple::robot apple::hqp apple::control apple::grasp apple::gripper apple::perception apple::runtime apple::skills apple::executive apple::sim apple::nav
   PRIVATE_DEPS fmt::fmt)
 
 apple_add_test(eval_grasp_trial_test SOURCES test/grasp_trial_test.cpp DEPS apple::eval)

@@ -25,10 +25,13 @@ double pad_contact_angle(const catalog::FingerGeometry& finger, double radius_m,
   const double theta = std::atan2(b, a) + std::acos(c / R);
   if (!(theta <= 0.5 * M_PI)) return std::numeric_limits<double>::quiet_NaN();
   // Where along the finger the pad touches: the foot of the axis on the finger line.
-  const Eigen::Vector2d u(std::sin(theta), std::cos(theta));
-  const double along = Eigen::Vector2d(a, -b).dot(u);
-  if (along > finger.finger_length_m) return std::numeric_limits<double>::quiet_NaN();
+  if (contact_along_finger(finger, axis_x_m, theta) > finger.finger_length_m) return std::numeric_limits<double>::quiet_NaN();
   return theta;
+}
+
+double contact_along_finger(const catalog::FingerGeometry& finger, double axis_x_m, double theta_rad) {
+  // The foot of the axis on the finger line of the +y finger, from its pivot.
+  return Eigen::Vector2d(axis_x_m - finger.pivot_x_m, -finger.pivot_y_m).dot(Eigen::Vector2d(std::sin(theta_rad), std::cos(theta_rad)));
 }
 
 double held_axis_x(const catalog::FingerGeometry& finger, double radius_m, double theta_rad, double compression_m) {
@@ -59,6 +62,48 @@ double sweep_clearance(const catalog::FingerGeometry& finger, double from_rad, d
 
 double closing_sweep_clearance(const catalog::FingerGeometry& finger, double closed_rad, const Eigen::Vector2d& p_palm, double radius_m) {
   return sweep_clearance(finger, 0.0, std::max(closed_rad, 0.0), p_palm, radius_m);
+}
+
+double approach_clearance(const catalog::FingerGeometry& finger, double opening_rad, const Eigen::Vector2d& p_palm, double radius_m,
+                          double travel_m) {
+  constexpr double kStep = 0.005;
+  // The palm `back` behind its grasp pose sees the disc `back` farther along its x axis.
+  double clearance = sweep_clearance(finger, opening_rad, opening_rad, p_palm + Eigen::Vector2d(travel_m, 0.0), radius_m);
+  for (double back = 0.0; back < travel_m; back += kStep) {
+    clearance = std::min(clearance, sweep_clearance(finger, opening_rad, opening_rad, p_palm + Eigen::Vector2d(back, 0.0), radius_m));
+  }
+  return clearance;
+}
+
+double pull_in_clearance(const catalog::FingerGeometry& finger, double radius_m, double axis_x_m, const Eigen::Vector2d& p_palm,
+                         double disc_radius_m) {
+  constexpr double kStep = 0.002;  // of the object's travel: the fingertips move about as far
+  double clearance = std::numeric_limits<double>::infinity();
+  for (double x = axis_x_m; x > finger.palm_front_m + radius_m; x -= kStep) {
+    const double theta = pad_contact_angle(finger, radius_m, x);
+    if (std::isnan(theta) || contact_along_finger(finger, x, theta) < finger.phalanx_length_m) break;
+    clearance = std::min(clearance, sweep_clearance(finger, theta, theta, p_palm, disc_radius_m));
+  }
+  return clearance;
+}
+
+double wrap_start_x(const catalog::FingerGeometry& finger, double radius_m, double axis_x_m) {
+  constexpr double kStep = 0.001;
+  double x = axis_x_m;
+  for (; x > finger.palm_front_m + radius_m; x -= kStep) {
+    const double theta = pad_contact_angle(finger, radius_m, x);
+    if (std::isnan(theta) || contact_along_finger(finger, x, theta) < finger.phalanx_length_m) break;
+  }
+  return x;
+}
+
+double wrap_clearance(const catalog::FingerGeometry& finger, double radius_m, const Eigen::Vector2d& p_object, double disc_radius_m,
+                      double palm_side_rad) {
+  // Angle of the disc round the object from the palm's direction (-x): π is the far side.
+  const double from_palm = std::abs(std::atan2(p_object.y(), -p_object.x()));
+  if (from_palm < palm_side_rad) return std::numeric_limits<double>::infinity();
+  const double tip_reach = std::hypot(radius_m + finger.pad_offset_m, finger.finger_length_m - finger.phalanx_length_m) + finger.back_offset_m;
+  return p_object.norm() - disc_radius_m - tip_reach;
 }
 
 }  // namespace apple::gripper

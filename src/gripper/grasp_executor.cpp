@@ -26,8 +26,8 @@ interfaces::GripperCommand relaxed() {
 
 }  // namespace
 
-interfaces::GripperCommand open_command(const GraspExecutorConfig& config) {
-  return {.mode = interfaces::OpeningMode::kPosition, .opening_current_mA = config.opening_current_mA, .opening_rad = 0.0,
+interfaces::GripperCommand open_command(const GraspExecutorConfig& config, double opening_rad) {
+  return {.mode = interfaces::OpeningMode::kPosition, .opening_current_mA = config.opening_current_mA, .opening_rad = opening_rad,
           .belt_velocity_mm_s = {}};
 }
 
@@ -71,9 +71,18 @@ GraspExecutor::GraspExecutor(const GraspExecutorConfig& config) : config_(config
   out_.command = relaxed();
 }
 
-void GraspExecutor::grasp() { request_ = Request::kGrasp; }
-void GraspExecutor::release() { request_ = Request::kRelease; }
-void GraspExecutor::open() { request_ = Request::kOpen; }
+void GraspExecutor::grasp(double min_pull_in_mm) {
+  request_ = Request::kGrasp;
+  min_pull_in_mm_ = std::max(min_pull_in_mm, 0.0);
+}
+void GraspExecutor::release() {
+  request_ = Request::kRelease;
+  open_to_rad_ = 0.0;
+}
+void GraspExecutor::open(double opening_rad) {
+  request_ = Request::kOpen;
+  open_to_rad_ = std::max(opening_rad, 0.0);
+}
 
 void GraspExecutor::fail(GraspFailure failure) {
   out_.phase = GraspPhase::kFailed;
@@ -149,8 +158,8 @@ const GraspTick& GraspExecutor::tick(double now_s, const interfaces::GripperStat
 
     case GraspPhase::kOpening:
     case GraspPhase::kReleasing:
-      command = open_command(c);
-      if (state.opening_rad < c.open_rad) {
+      command = open_command(c, open_to_rad_);
+      if (state.opening_rad < open_to_rad_ + c.open_rad) {
         enter(GraspPhase::kIdle, now_s, state);
       } else if (elapsed > c.opening_timeout_s) {
         fail(GraspFailure::kTimeout);
@@ -198,7 +207,8 @@ const GraspTick& GraspExecutor::tick(double now_s, const interfaces::GripperStat
         belt_check_s_ = now_s;
         belt_check_mm_ = belt_mm;
       }
-      const bool wrapped = state.distal_rad[0] > c.wrapped_rad && state.distal_rad[1] > c.wrapped_rad;
+      const bool wrapped =
+          out_.belt_travel_mm >= min_pull_in_mm_ && state.distal_rad[0] > c.wrapped_rad && state.distal_rad[1] > c.wrapped_rad;
       if (state.opening_rad >= c.nothing_inside_rad) {
         fail(GraspFailure::kSlipped);
       } else if (wrapped || belts_stalled || out_.belt_travel_mm >= c.max_belt_travel_mm || elapsed > c.pull_in_timeout_s) {

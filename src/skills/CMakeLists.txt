@@ -8,6 +8,7 @@ apple_add_library(skills
 
 apple_add_test(skills_targets_test SOURCES test/targets_test.cpp DEPS apple::skills)
 apple_add_test(skills_stands_test SOURCES test/stands_test.cpp DEPS apple::skills)
+apple_add_test(skills_pick_recipes_test SOURCES test/pick_recipes_test.cpp DEPS apple::skills)
 apple_add_test(skills_pick_place_config_test SOURCES test/pick_place_config_test.cpp DEPS apple::skills)
 apple_add_test(skills_state_machine_test SOURCES test/state_machine_test.cpp DEPS apple::skills)
 # Against the simulator, through the executive's loop.

@@ -10,23 +10,10 @@
 namespace apple::skills {
 namespace {
 
-/// The detected neighbours of target `index`: storage goods near it guard the arm, the nearer ones
-/// its open fingers.
-PickScene scene_around(const std::vector<perception::DetectedCylinder>& cylinders, int index, const std::vector<Sphere>& lying,
-                       const PickPlaceConfig& config, double finger_reach_m) {
-  PickScene scene{.storage_goods = {}, .lying_goods = lying, .neighbours = {}, .placed = {}};
-  const Eigen::Vector3d& center = cylinders[static_cast<std::size_t>(index)].center;
-  for (std::size_t i = 0; i < cylinders.size(); ++i) {
-    const perception::DetectedCylinder& other = cylinders[i];
-    const double distance = (other.center - center).head<2>().norm();
-    if (static_cast<int>(i) == index || distance > 2.0 * config.target.neighbour_radius_m) continue;
-    const Cylinder good = other.cylinder();
-    scene.storage_goods.push_back(upright_capsule(good.base, good.height, good.radius + config.safety.goods_inflation_m));
-    if (distance < finger_reach_m) {
-      scene.neighbours.push_back(upright_capsule(good.base, good.height, good.radius + config.safety.neighbour_inflation_m));
-    }
-  }
-  return scene;
+std::string hand_text(const HandShape& hand) {
+  if (!hand.pre_shaped()) return "hand open";
+  return fmt::format("hand pre-shaped to {:.0f} deg, palm {:.3f}-{:.3f} m from the axis{}", hand.pre_shape_rad * 180.0 / M_PI,
+                     hand.palm_inner_m, hand.palm_outer_m, hand.fingertip ? ", fingertip grasp" : "");
 }
 
 }  // namespace
@@ -164,7 +151,7 @@ void CyclePlanner::plan(const PlanRequest& request, const runtime::CancelToken& 
     PickScene scene = scene_around(detection.cylinders, c.index, lying, config_, geometry_.finger_reach_m);
     scene.placed = request.placed;
     for (const bool upside_down : {false, true}) {
-      const PickTarget target = make_pick_target(cylinder.cylinder(), cylinder.center, c.approach, c.sector, upside_down, config_);
+      const PickTarget target = make_pick_target(cylinder.cylinder(), cylinder.center, c.approach, c.sector, c.hand, upside_down, config_);
       std::size_t slot = 0;
       const PickPhase failed = rehearse(request, target, scene, slot);
       if (failed == PickPhase::kDone) {
@@ -174,10 +161,10 @@ void CyclePlanner::plan(const PlanRequest& request, const runtime::CancelToken& 
         plan.scene = std::move(scene);
         plan.slot = slot;
         plan.event = fmt::format("{} objects detected; target at {} r {:.3f} m, approach from {:.0f} deg (sector +-{:.0f} deg), "
-                                 "palm {}, wrist reach {:.2f} m",
+                                 "palm {}, {}, wrist reach {:.2f} m",
                                  detection.cylinders.size(), detail::point_text(cylinder.center), cylinder.radius,
                                  std::atan2(c.approach.y(), c.approach.x()) * 180.0 / M_PI, c.sector.half_angle * 180.0 / M_PI,
-                                 upside_down ? "upside down" : "upright", c.wrist_reach_m);
+                                 upside_down ? "upside down" : "upright", hand_text(c.hand), c.wrist_reach_m);
         return;
       }
       rehearsal[k] += fmt::format("{}palm {} in {}", rehearsal[k].empty() ? "" : ", ", upside_down ? "upside down" : "upright",

@@ -148,7 +148,9 @@ void PickPlaceSkill::fail_attempt(Reason reason, std::string text, const SkillIn
                                    .object_in_base = center,
                                    .skipped = true});
   }
-  executor_.open();  // from failed (UT: zero current already) or holding: release and open
+  // From failed (UT: zero current already) or holding: release and open, a pre-shaped hand only to
+  // its pre-shape, which passes the neighbours.
+  executor_.open(attempt_.target.hand.pre_shape_rad);
   // The object may still stand where it was: an obstacle on the way out (retreat, sensing).
   const Cylinder& object = attempt_.target.object;
   scene_.storage_goods.push_back(upright_capsule(object.base, object.height, object.radius + config_.safety.goods_inflation_m));
@@ -213,6 +215,18 @@ void PickPlaceSkill::finish_retreat(const SkillInput& input) {
   }
 }
 
+double PickPlaceSkill::idle_opening_rad() const {
+  // Pre-shaped from the pre-grasp point into the interval, and on the way out after a failed
+  // attempt there; open everywhere else.
+  const bool near_target = phase_ == PickPhase::kApproach || (phase_ == PickPhase::kRetreat && attempt_.failed);
+  return near_target ? attempt_.target.hand.pre_shape_rad : 0.0;
+}
+
+bool PickPlaceSkill::pre_shaping(const SkillInput& input) const {
+  const HandShape& hand = attempt_.target.hand;
+  return hand.pre_shaped() && input.gripper.opening_rad < hand.pre_shape_rad - config_.gripper.open_rad;
+}
+
 const SkillOutput& PickPlaceSkill::tick(const SkillInput& input) {
   const MotionConfig& m = config_.motion;
   out_.request_frame = false;
@@ -230,9 +244,9 @@ const SkillOutput& PickPlaceSkill::tick(const SkillInput& input) {
   grasp_tick_ = executor_.tick(input.now_s, input.gripper);
   out_.gripper = grasp_tick_.command;
   if (grasp_tick_.phase == gripper::GraspPhase::kIdle) {
-    // The executor relaxes the motor when idle; the skill holds the fingers open instead, so they
-    // do not swing closed while the arm moves.
-    out_.gripper = gripper::open_command(config_.gripper);
+    // The executor relaxes the motor when idle; the skill holds the fingers open (or pre-shaped)
+    // instead, so they do not swing closed while the arm moves.
+    out_.gripper = gripper::open_command(config_.gripper, idle_opening_rad());
   }
   const JointVector& q = input.arm.q;
   const double elapsed = input.now_s - phase_start_s_;
@@ -272,12 +286,16 @@ const SkillOutput& PickPlaceSkill::tick(const SkillInput& input) {
       }
       break;
     case PickPhase::kApproach: {
+      if (pre_shaping(input)) {  // the arm waits at the pre-grasp point while the fingers close to the pre-shape
+        phase_start_s_ = input.now_s;
+        break;
+      }
       run_controller(q);
       const grasp::Membership inside = grasp::check(attempt_.target.interval, geometry_.palm, T_base_palm(q));
       if (inside.inside) {
         if (inside_since_s_ < 0.0) inside_since_s_ = input.now_s;
         if (input.now_s - inside_since_s_ >= m.inside_hold_s) {
-          executor_.grasp();
+          executor_.grasp(1e3 * attempt_.target.hand.min_pull_in_m);
           attempt_.grasp_start_s = input.now_s;
           enter(PickPhase::kGrasp, input, "palm inside the grasp interval: smart grasp");
         }

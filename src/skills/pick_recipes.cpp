@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 
 #include <algorithm>
+#include <cmath>
 #include <memory>
 
 #include "apple/gripper/finger_geometry.hpp"
@@ -40,6 +41,19 @@ void add_open_fingers_near_placed(control::TaskStack& stack, const PhaseContext&
   }
 }
 
+/// The fingers as the hand holds them near the target: fully open, or at the target's pre-shape
+/// (entering the interval, and retreating after a failed attempt); and how far their spheres keep
+/// off the neighbours.
+struct ApproachFingers {
+  std::vector<control::LinkSphere> spheres;
+  double neighbour_margin_m = 0.0;
+};
+
+ApproachFingers approach_fingers(const PhaseContext& c, bool pre_shaped) {
+  if (!pre_shaped || c.target == nullptr || !c.target->hand.pre_shaped()) return {c.geometry.open_fingers, c.config.safety.finger_margin_m};
+  return {finger_spheres(c.geometry, c.target->hand.pre_shape_rad), c.config.safety.pre_shaped_finger_margin_m};
+}
+
 const PickTarget& target_of(const PhaseContext& c, PickPhase phase) {
   if (c.target == nullptr) throw std::logic_error(fmt::format("pick recipe: phase {} needs a target", to_string(phase)));
   return *c.target;
@@ -57,8 +71,46 @@ const Eigen::Vector3d& slot_of(const PhaseContext& c, PickPhase phase) {
 
 }  // namespace
 
+std::vector<control::LinkSphere> finger_spheres(const PickGeometry& geometry, double opening_rad) {
+  const catalog::OpenFingerSpheres& spheres = geometry.finger_spheres;
+  const catalog::FingerGeometry& finger = geometry.fingers;
+  const bool open = opening_rad <= 0.0;
+  // Pre-shaped: centred on the finger body's mid-line, as thick as it.
+  const double forward = open ? spheres.forward_m : 0.5 * (finger.pad_offset_m - finger.back_offset_m);
+  const double radius = open ? spheres.radius_m : 0.5 * (finger.pad_offset_m + finger.back_offset_m);
+  std::vector<control::LinkSphere> out;
+  for (int i = 0; i < spheres.per_finger; ++i) {
+    const double along = finger.finger_length_m - spheres.tip_inset_m - spheres.step_m * (spheres.per_finger - 1 - i);
+    for (const double side : {1.0, -1.0}) {
+      const Eigen::Vector2d pivot(finger.pivot_x_m, side * finger.pivot_y_m);
+      const Eigen::Vector2d u(std::sin(opening_rad), side * std::cos(opening_rad));
+      const Eigen::Vector2d pad_normal(std::cos(opening_rad), -side * std::sin(opening_rad));
+      const Eigen::Vector2d c = pivot + along * u + forward * pad_normal;
+      out.push_back({.link = geometry.palm.link, .center_link = Eigen::Vector3d(c.x(), c.y(), 0.0), .radius = radius});
+    }
+  }
+  return out;
+}
+
 Capsule upright_capsule(const Eigen::Vector3d& base, double height, double radius) {
   return {.a = base, .b = base + Eigen::Vector3d(0.0, 0.0, height), .radius = radius};
+}
+
+PickScene scene_around(std::span<const perception::DetectedCylinder> cylinders, int index, std::span<const Sphere> lying,
+                       const PickPlaceConfig& config, double finger_reach_m) {
+  PickScene scene{.storage_goods = {}, .lying_goods = {lying.begin(), lying.end()}, .neighbours = {}, .placed = {}};
+  const Eigen::Vector3d& center = cylinders[static_cast<std::size_t>(index)].center;
+  for (std::size_t i = 0; i < cylinders.size(); ++i) {
+    const perception::DetectedCylinder& other = cylinders[i];
+    const double distance = (other.center - center).head<2>().norm();
+    if (static_cast<int>(i) == index || distance > 2.0 * config.target.neighbour_radius_m) continue;
+    const Cylinder good = other.cylinder();
+    scene.storage_goods.push_back(upright_capsule(good.base, good.height, good.radius + config.safety.goods_inflation_m));
+    if (distance < finger_reach_m) {
+      scene.neighbours.push_back(upright_capsule(good.base, good.height, good.radius + config.safety.neighbour_inflation_m));
+    }
+  }
+  return scene;
 }
 
 const char* to_string(PickPhase phase) {
@@ -92,17 +144,9 @@ PickGeometry resolve_pick_geometry(const robot::Model& model, const catalog::Cat
   }
   g.gripper_capsule = body.front();
   g.fingers = gripper.fingers;
-  const catalog::OpenFingerSpheres& spheres = gripper.open_finger_spheres;
+  g.finger_spheres = gripper.open_finger_spheres;
   g.finger_reach_m = 2.0 * gripper.fingers.finger_length_m;
-  for (int i = 0; i < spheres.per_finger; ++i) {
-    const double along = gripper.fingers.finger_length_m - spheres.tip_inset_m - spheres.step_m * (spheres.per_finger - 1 - i);
-    for (const double sign : {1.0, -1.0}) {
-      g.open_fingers.push_back({.link = g.palm.link,
-                                .center_link = Eigen::Vector3d(gripper.fingers.pivot_x_m + spheres.forward_m,
-                                                               sign * (gripper.fingers.pivot_y_m + along), 0.0),
-                                .radius = spheres.radius_m});
-    }
-  }
+  g.open_fingers = finger_spheres(g, 0.0);
   const double storage_deck = catalog.pallet(config.safety.storage_pallet).height_m;
   const double layer_deck = catalog.deck_top_on_forks(catalog.pallet(config.pattern.pallet));
   g.deck = Plane::through(Eigen::Vector3d(0.0, 0.0, std::max(storage_deck, layer_deck)), Eigen::Vector3d::UnitZ());
@@ -111,8 +155,9 @@ PickGeometry resolve_pick_geometry(const robot::Model& model, const catalog::Cat
 }
 
 PickTarget make_pick_target(const Cylinder& object, const Eigen::Vector3d& center, const Eigen::Vector3d& approach,
-                            const grasp::Sector& sector, bool upside_down, const PickPlaceConfig& config) {
-  PickTarget t{.center = center, .object = object, .approach = approach, .upside_down = upside_down, .interval = {}, .pre_grasp = {}};
+                            const grasp::Sector& sector, const HandShape& hand, bool upside_down, const PickPlaceConfig& config) {
+  PickTarget t{.center = center, .object = object, .approach = approach, .upside_down = upside_down, .hand = hand, .interval = {},
+               .pre_grasp = {}};
   // Upside down: the same cylinder described from its top, so the interval's vertical cone turns
   // the palm over.
   Cylinder described = object;
@@ -122,16 +167,22 @@ PickTarget make_pick_target(const Cylinder& object, const Eigen::Vector3d& cente
   }
   grasp::CylinderIntervalConfig interval = config.interval;
   interval.sector = sector;
+  if (hand.pre_shaped()) {  // its own band: the inner radius is the clearance alone
+    interval.sigma_factor = 0.0;
+    interval.clearance = hand.palm_inner_m;
+    interval.shell_width = hand.palm_outer_m - hand.palm_inner_m;
+    interval.approach_half_angle = hand.approach_half_angle_rad;
+  }
   t.interval = grasp::make_cylinder_interval(described, 0.5 * object.radius * object.radius, interval);
   // Low on the object (above the interval's lower plane, whichever way up the palm is): a finger
   // that reaches the bottle first pushes it there with less leverage to tip it.
   const double low_plane_m = (upside_down ? 1.0 - interval.high_fraction : interval.low_fraction) * object.height;
-  t.pre_grasp = object.base + (low_plane_m + config.target.grasp_above_low_plane_m) * object.axis +
-                (t.interval.outer_radius + config.target.pre_grasp_distance_m) * approach;
+  const double pre_grasp_palm_m = hand.pre_shaped() ? hand.pre_grasp_palm_m : t.interval.outer_radius + config.target.pre_grasp_distance_m;
+  t.pre_grasp = object.base + (low_plane_m + config.target.grasp_above_low_plane_m) * object.axis + pre_grasp_palm_m * approach;
   return t;
 }
 
-control::TaskStack safety_tasks(const PhaseContext& c, bool near_storage, bool open_fingers) {
+control::TaskStack safety_tasks(const PhaseContext& c, bool near_storage, bool open_fingers, bool pre_shaped) {
   const SafetyConfig& s = c.config.safety;
   control::TaskStack stack;
   stack.add(std::make_unique<control::JointPositionLimits>(s.joint_limit_margin_rad), 0);
@@ -146,8 +197,9 @@ control::TaskStack safety_tasks(const PhaseContext& c, bool near_storage, bool o
     for (const Capsule& placed : c.scene.placed) add_obstacle(stack, ModelCapsule{capsule}, placed, s.goods_margin_m, s);
   }
   if (open_fingers) {
-    for (const control::LinkSphere& sphere : c.geometry.open_fingers) {
-      for (const Capsule& neighbour : c.scene.neighbours) add_obstacle(stack, sphere, neighbour, s.finger_margin_m, s);
+    const ApproachFingers fingers = approach_fingers(c, pre_shaped);
+    for (const control::LinkSphere& sphere : fingers.spheres) {
+      for (const Capsule& neighbour : c.scene.neighbours) add_obstacle(stack, sphere, neighbour, fingers.neighbour_margin_m, s);
     }
   }
   return stack;
@@ -183,7 +235,9 @@ PhaseStack sensing_stack(const PhaseContext& c) {
 PhaseStack pre_grasp_stack(const PhaseContext& c) {
   // Orientation first (level 1), position below it (level 2): turning the palm level while it
   // travels otherwise runs the wrist into its joint limits. The open fingers are kept off the goods
-  // by their spheres (level 0) and off the target below.
+  // by their spheres (level 0) and off the target below. A pre-shaped hand travels open too: its
+  // fingers, reaching far ahead when pre-shaped, would otherwise meet the goods' tops on the way
+  // down; it pre-shapes at the pre-grasp point, where the target choice checked the closing.
   const PickTarget& t = target_of(c, PickPhase::kPreGrasp);
   const MotionConfig& m = c.config.motion;
   const grasp::CylinderInterval& interval = t.interval;
@@ -213,7 +267,7 @@ namespace {
 PhaseStack interval_stack(const PhaseContext& c, PickPhase phase) {
   const PickTarget& t = target_of(c, phase);
   const MotionConfig& m = c.config.motion;
-  PhaseStack p{.tasks = safety_tasks(c, true, phase == PickPhase::kApproach), .move = std::nullopt};
+  PhaseStack p{.tasks = safety_tasks(c, true, phase == PickPhase::kApproach, true), .move = std::nullopt};
   p.tasks.append(grasp::interval_tasks(t.interval, c.geometry.palm, 1, {.gain = m.interval_gain, .max_rate = m.interval_max_rate},
                                        c.config.aim));
   add_posture(p.tasks, m);
@@ -274,7 +328,7 @@ PhaseStack retreat_stack(const PhaseContext& c) {
   const Eigen::Vector3d target = T.translation() - m.retreat_back_m * T.linear().col(0) + m.retreat_up_m * up;
   // After a failed attempt the open hand is still among the goods: its fingers stay off them.
   const bool hand_among_goods = c.held == nullptr && c.after_failure;
-  PhaseStack p{.tasks = safety_tasks(c, true, hand_among_goods), .move = MoveGoal{.point = origin, .target = target}};
+  PhaseStack p{.tasks = safety_tasks(c, true, hand_among_goods, true), .move = MoveGoal{.point = origin, .target = target}};
   if (c.held == nullptr) add_open_fingers_near_placed(p.tasks, c);
   p.tasks.add(std::make_unique<control::PointPosition>(origin, target), 1, move_dynamics(m));
   p.tasks.add(std::make_unique<control::AxisInCone>(LinkAxis{palm, Eigen::Vector3d::UnitZ()}, up, 0.1), 1, move_dynamics(m));

@@ -39,4 +39,39 @@ namespace apple::gripper {
 [[nodiscard]] double closing_sweep_clearance(const catalog::FingerGeometry& finger, double closed_rad, const Eigen::Vector2d& p_palm,
                                              double radius_m);
 
+/// The pre-shaped hand's approach: the fingers standing at `opening_rad` while the palm comes in
+/// along its x axis over the last `travel_m` to where the disc lies at `p_palm`. The smallest
+/// sweep_clearance over the way (palm positions every 5 mm and the end).
+[[nodiscard]] double approach_clearance(const catalog::FingerGeometry& finger, double opening_rad, const Eigen::Vector2d& p_palm,
+                                        double radius_m, double travel_m);
+
+/// Where along a finger (m from the pivot) its pad touches a cylinder whose axis lies at `axis_x_m`
+/// at the pad contact angle `theta_rad` (pad_contact_angle's foot point).
+[[nodiscard]] double contact_along_finger(const catalog::FingerGeometry& finger, double axis_x_m, double theta_rad);
+
+/// The pull-in with the palm still: the belts draw a cylinder of `radius_m` from `axis_x_m` towards
+/// the palm and the fingers, pressed on it, open to its pad contact angle at each place, until the
+/// contact reaches the proximal phalanx (from there the distal phalanges wrap round it: see
+/// wrap_clearance). The smallest clearance of those straight fingers to a disc of `disc_radius_m` at
+/// `p_palm` (a neighbour, which stays where it is). +inf when the pull-in has no such part (the
+/// contact starts on the proximal phalanx).
+[[nodiscard]] double pull_in_clearance(const catalog::FingerGeometry& finger, double radius_m, double axis_x_m, const Eigen::Vector2d& p_palm,
+                                       double disc_radius_m);
+
+/// Where on the palm x axis the distal phalanges start to wrap round a cylinder of `radius_m`
+/// drawn in from `axis_x_m`: there the pads' contact reaches the proximal phalanx (at once when it
+/// starts there).
+[[nodiscard]] double wrap_start_x(const catalog::FingerGeometry& finger, double radius_m, double axis_x_m);
+
+/// The distal phalanges wrapping round a held cylinder of `radius_m`: straight, each pressing its pad
+/// on the object somewhere along its length, so its tip stands off the axis by up to
+/// hypot(radius + pad offset, distal length) plus the back offset (96 mm for a 33 mm bottle, the pad
+/// touching at the distal joint), on the object's far side: every direction more than
+/// `palm_side_rad` from the palm's (the proximal contacts lie about there). Clearance (m) of that
+/// band to a disc of `disc_radius_m` at `p_object` (relative to the held object's axis, in the palm
+/// frame: x from the palm towards the object); +inf for a disc on the palm's side, which the
+/// straight fingers' checks cover.
+[[nodiscard]] double wrap_clearance(const catalog::FingerGeometry& finger, double radius_m, const Eigen::Vector2d& p_object,
+                                    double disc_radius_m, double palm_side_rad = 1.4);
+
 }  // namespace apple::gripper

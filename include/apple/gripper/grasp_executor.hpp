@@ -8,7 +8,8 @@
 //                     ▼                                     │ below band: close again ▼
 //                   failed(nothing_inside)                  ▼                        failed(slipped)
 //   any state: opening current >= UT ─► failed(over_current), with zero current and belts stopped.
-//   open() from idle, holding or failed ─► opening ─► idle.
+//   open(θ) from idle, holding or failed ─► opening (to θ: fully open by default, or a clutter
+//   grasp's pre-shape, which passes the neighbours) ─► idle.
 //
 // Currents are in mA; the thresholds satisfy contact (LT) < stop closing (MT) < protect (UT).
 
@@ -109,20 +110,25 @@ struct GraspTick {
   double belt_travel_mm = 0.0;
 };
 
-/// The fingers driven fully open by the firmware's position loop, its current capped at
-/// `config.opening_current_mA`: the executor's opening and releasing command, and what a caller holds
-/// while the executor is idle (it relaxes the motor there), so the fingers do not swing closed.
-[[nodiscard]] interfaces::GripperCommand open_command(const GraspExecutorConfig& config);
+/// The fingers driven to `opening_rad` (default fully open) by the firmware's position loop, its
+/// current capped at `config.opening_current_mA`: the executor's opening and releasing command, and
+/// what a caller holds while the executor is idle (it relaxes the motor there), so the fingers do not
+/// swing closed: fully open, or at the pre-shape of a clutter grasp.
+[[nodiscard]] interfaces::GripperCommand open_command(const GraspExecutorConfig& config, double opening_rad = 0.0);
 
 class GraspExecutor {
  public:
   /// Throws std::invalid_argument naming the first threshold out of order (LT < MT < UT, ...).
   explicit GraspExecutor(const GraspExecutorConfig& config = {});
 
-  /// Requests; each takes effect at the next tick. grasp() is ignored unless idle.
-  void grasp();
+  /// Requests; each takes effect at the next tick. grasp() is ignored unless idle. open(θ) opens to
+  /// θ (rad, >= 0; 0 fully open), done within open_rad of it; release() always opens fully.
+  /// `min_pull_in_mm`: the wrapped distal phalanges end the pull-in only after this much belt travel.
+  /// A fingertip grasp needs it: the distal phalanges, pressed at their tips, read as wrapped long
+  /// before the belts have drawn the object in.
+  void grasp(double min_pull_in_mm = 0.0);
   void release();
-  void open();
+  void open(double opening_rad = 0.0);
 
   /// One step at time `now_s` (s, non-decreasing) with the latest gripper state.
   [[nodiscard]] const GraspTick& tick(double now_s, const interfaces::GripperState& state);
@@ -140,6 +146,8 @@ class GraspExecutor {
 
   GraspExecutorConfig config_;
   Request request_ = Request::kNone;
+  double open_to_rad_ = 0.0;  // where the opening ends
+  double min_pull_in_mm_ = 0.0;  // belt travel before a wrap ends the pull-in
   GraspTick out_;
   double phase_start_s_ = 0.0;
   // Stall detection: the angle at the last sample and how many quiet samples in a row.

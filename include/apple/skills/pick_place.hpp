@@ -125,6 +125,8 @@ class PickPlaceSkill final : public Skill {
   void run_controller(const JointVector& q);
   [[nodiscard]] const Eigen::Isometry3d& T_base_palm(const JointVector& q);
   [[nodiscard]] double move_error_at(const JointVector& q);
+  [[nodiscard]] double idle_opening_rad() const;
+  [[nodiscard]] bool pre_shaping(const SkillInput& input) const;  // the fingers still closing to the target's pre-shape
   void finish_retreat(const SkillInput& input);
 
   // Set-up: immutable after construction. The planner keeps references to config_ and geometry_.

@@ -36,6 +36,18 @@ struct TargetConfig {
                                           // pushed bottle tips less (apple eval grasp 79 % vs 67 % at mid-height)
   double pre_grasp_clearance_m = 0.02;  // gripper body from the target on the way to the pre-grasp point
   double waypoint_tolerance_m = 0.03;   // the pre-grasp point counts as reached within this
+  // The pre-shaped hand, where the open one is blocked (targets.hpp): the fingers partly closed on
+  // the approach so they enter the gaps beside the target.
+  bool pre_shape = true;                // false: the fully open hand only (the ablation of apple eval grasp)
+  double pre_shape_margin_m = 0.004;    // the pre-shaped pads clear the target by this at the shell's inner radius
+  double pre_shaped_clearance_m = 0.005;  // the pre-shaped fingers pass the neighbours by this (approach, closing, pull-in)
+  double pre_shaped_shell_width_m = 0.01; // m, the palm's radial band for a pre-shaped grasp (the pre-shape is made for its inner radius)
+  double pre_shaped_approach_half_angle_rad = 0.02;  // the palm's approach axis round the normal to the axis: the
+                                        // fingertips, 0.15 m out, swing 3 mm for 0.02 rad
+  double pre_shaped_max_facing_angle_rad = 0.75;  // a pre-shaped approach at most this far round from the shoulder's
+                                        // direction: its pre-grasp point lies 0.35 m out, and the arm did not reach
+                                        // those 45-55 deg round (apple eval grasp --scene dense: 5 of 5) while it
+                                        // reached those 15-37 deg round
 };
 
 /// The layer pattern on the pallet on the forks: a rows x columns grid in the truck base frame,
@@ -60,6 +72,8 @@ struct SafetyConfig {
   double mast_margin_m = 0.03;            // capsules off the mast's load backrest
   double goods_margin_m = 0.015;          // arm capsules from neighbouring and placed goods
   double finger_margin_m = 0.008;         // open-finger spheres from the neighbouring goods
+  double pre_shaped_finger_margin_m = 0.0;  // pre-shaped finger spheres (as thick as the fingers) from the
+                                            // neighbours' capsules: the target choice left them pre_shaped_clearance_m
   double obstacle_gain = 20.0;            // 1/s
   double goods_inflation_m = 0.005;       // a detected good's capsule against the arm and the held object: its radius plus this
   double neighbour_inflation_m = 0.003;   // a neighbour's capsule against the open fingers' spheres
@@ -134,6 +148,14 @@ void visit_fields(V& v, TargetConfig& t) {
   v.field("grasp_above_low_plane_m", t.grasp_above_low_plane_m, "m, pre-grasp point above the lower plane", Positive{});
   v.field("pre_grasp_clearance_m", t.pre_grasp_clearance_m, "m, gripper body from the target on the way", Positive{});
   v.field("waypoint_tolerance_m", t.waypoint_tolerance_m, "m, the pre-grasp point is reached within this", Positive{});
+  v.field("pre_shape", t.pre_shape, "pre-shape the hand where the open fingers are blocked; false: the fully open hand only");
+  v.field("pre_shape_margin_m", t.pre_shape_margin_m, "m, the pre-shaped pads clear the target by this", Positive{});
+  v.field("pre_shaped_clearance_m", t.pre_shaped_clearance_m, "m, the pre-shaped fingers pass the neighbours by this", Positive{});
+  v.field("pre_shaped_shell_width_m", t.pre_shaped_shell_width_m, "m, radial band of the palm for a pre-shaped grasp", Positive{});
+  v.field("pre_shaped_approach_half_angle_rad", t.pre_shaped_approach_half_angle_rad,
+          "rad, approach axis round the normal to the axis for a pre-shaped grasp", Positive{}, Range{0.0, 0.5});
+  v.field("pre_shaped_max_facing_angle_rad", t.pre_shaped_max_facing_angle_rad,
+          "rad, a pre-shaped approach at most this far round from the shoulder's direction", Positive{}, Range{0.0, M_PI});
   v.check(t.min_wrist_reach_m < t.max_wrist_reach_m, "min_wrist_reach_m < max_wrist_reach_m");
 }
 
@@ -156,6 +178,7 @@ void visit_fields(V& v, SafetyConfig& s) {
   v.field("mast_margin_m", s.mast_margin_m, "m, capsules off the mast", NonNegative{});
   v.field("goods_margin_m", s.goods_margin_m, "m, capsules off the goods", NonNegative{});
   v.field("finger_margin_m", s.finger_margin_m, "m, open-finger spheres off the neighbours", NonNegative{});
+  v.field("pre_shaped_finger_margin_m", s.pre_shaped_finger_margin_m, "m, pre-shaped finger spheres off the neighbours", NonNegative{});
   v.field("obstacle_gain", s.obstacle_gain, "1/s", Positive{});
   v.field("goods_inflation_m", s.goods_inflation_m, "m, a detected good's (or the held object's) capsule radius over its detected one",
           NonNegative{});

@@ -16,6 +16,7 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "apple/catalog/catalog.hpp"
@@ -23,7 +24,9 @@
 #include "apple/control/task_stack.hpp"
 #include "apple/core/geometry.hpp"
 #include "apple/grasp/interval.hpp"
+#include "apple/perception/detector.hpp"
 #include "apple/robot/kinematics.hpp"
+#include "apple/skills/hand_shape.hpp"
 #include "apple/skills/pick_place_config.hpp"
 
 namespace apple::skills {
@@ -52,6 +55,7 @@ struct PickGeometry {
   std::vector<int> near_held_object;       // link capsules a held object can meet
   int gripper_capsule = -1;                // the gripper body
   std::vector<control::LinkSphere> open_fingers;  // spheres along the fully open fingers, on the palm link
+  catalog::OpenFingerSpheres finger_spheres;      // how they are laid out (finger_spheres() for any opening)
   double finger_reach_m = 0.3;             // goods farther than this from the target stay clear of the open fingers
   grasp::Palm palm;                        // the palm's link and axes
   Plane deck;                              // the arm's capsules stay above this plane
@@ -64,6 +68,12 @@ struct PickGeometry {
 [[nodiscard]] PickGeometry resolve_pick_geometry(const robot::Model& model, const catalog::Catalog& catalog,
                                                  const PickPlaceConfig& config);
 
+/// Spheres along both fingers standing straight at `opening_rad`, on the palm link: at 0 the
+/// catalogue's open-finger spheres (`open_fingers`); pre-shaped, as thick as the finger body, with
+/// no allowance beyond it (the pre-shaped fingers pass the neighbours by millimetres, which the
+/// target choice has already checked with the exact finger outline).
+[[nodiscard]] std::vector<control::LinkSphere> finger_spheres(const PickGeometry& geometry, double opening_rad);
+
 /// The capsule round an upright good standing on `base` (truck base frame, z up).
 [[nodiscard]] Capsule upright_capsule(const Eigen::Vector3d& base, double height, double radius);
 
@@ -75,21 +85,31 @@ struct PickScene {
   std::vector<Capsule> placed;         // goods placed on the layer
 };
 
+/// The detected neighbours of target `index` (within 2 × neighbour_radius_m) guard the arm as
+/// storage goods, the nearer ones (within `finger_reach_m`) its open or pre-shaped fingers; `lying`
+/// are the knocked-over goods.
+[[nodiscard]] PickScene scene_around(std::span<const perception::DetectedCylinder> cylinders, int index, std::span<const Sphere> lying,
+                                     const PickPlaceConfig& config, double finger_reach_m);
+
 /// The object an attempt is after and how the palm comes to it.
 struct PickTarget {
   Eigen::Vector3d center = Eigen::Vector3d::Zero();    // as detected
   Cylinder object;                                     // upright, base at the bottom, axis up
   Eigen::Vector3d approach = Eigen::Vector3d::UnitX(); // horizontal unit, from the axis towards the palm
   bool upside_down = false;                            // palm's vertical axis against the object's
+  HandShape hand;                                      // fully open or pre-shaped (targets.hpp chose it)
   grasp::CylinderInterval interval;                    // round `object`, described from its top when upside down
   Eigen::Vector3d pre_grasp = Eigen::Vector3d::Zero(); // palm origin waypoint outside the interval
 };
 
-/// The target for `object` approached along `approach` within `sector`: its grasp interval (λ₂ of
-/// the whole bottle surface, r²/2, from the fitted radius: a one-sided view's spread would shrink
-/// the shell until the open fingers cannot reach it) and its pre-grasp point, low on the object.
+/// The target for `object` approached along `approach` within `sector` with `hand`: its grasp
+/// interval and its pre-grasp point, low on the object. The open hand's shell is the interval
+/// configuration's (λ₂ of the whole bottle surface, r²/2, from the fitted radius: a one-sided view's
+/// spread would shrink the shell until the open fingers cannot reach it); a pre-shaped hand's is
+/// its own band and approach cone.
 [[nodiscard]] PickTarget make_pick_target(const Cylinder& object, const Eigen::Vector3d& center, const Eigen::Vector3d& approach,
-                                          const grasp::Sector& sector, bool upside_down, const PickPlaceConfig& config);
+                                          const grasp::Sector& sector, const HandShape& hand, bool upside_down,
+                                          const PickPlaceConfig& config);
 
 /// The object in the hand, fixed on the palm: estimated when the grasp reached holding.
 struct HeldObject {
@@ -123,8 +143,9 @@ struct PhaseStack {
 };
 
 /// Level 0 of every phase. `near_storage`: the storage goods and lying goods guard the arm;
-/// `open_fingers`: the open fingers' spheres keep off the target's neighbours.
-[[nodiscard]] control::TaskStack safety_tasks(const PhaseContext& context, bool near_storage, bool open_fingers);
+/// `open_fingers`: the fingers' spheres keep off the target's neighbours, fully open ones, or, with
+/// `pre_shaped` and a pre-shaped target, the fingers at its pre-shape.
+[[nodiscard]] control::TaskStack safety_tasks(const PhaseContext& context, bool near_storage, bool open_fingers, bool pre_shaped = false);
 /// The held object as a capsule on the palm, kept off the arm's own links, the mast and the placed goods.
 [[nodiscard]] control::TaskStack held_object_tasks(const PhaseContext& context);
 

@@ -8,10 +8,26 @@
 // the grasp, `wrist_behind_palm_m` behind the palm at the interval's centre, is within the arm's
 // reach of the shoulder, and (4) the fingers, closing from fully open to the pad contact with the
 // palm at the shell's middle, pass every neighbour by `sweep_clearance_m`
-// (gripper::closing_sweep_clearance): a neighbour in that fan would be pushed over. Directions are sampled at 1 degree (360 samples, obviously correct); the
+// (gripper::closing_sweep_clearance): a neighbour in that fan would be pushed over.
+//
+// Where the open hand finds no such direction and `pre_shape` is on, the pre-shaped hand is tried
+// (hand_shape.hpp): per direction within `pre_shaped_max_facing_angle_rad` of the shoulder's, the palm distance from the axis is scanned outwards from where a
+// pre-shape exists (5 mm steps) to where the pads' contact leaves the fingertips; the pre-shape is the
+// most closed opening whose pads clear the target by `pre_shape_margin_m` at the shell's inner
+// radius; the fingers at that opening must pass every neighbour by `pre_shaped_clearance_m` while
+// the palm comes in from the pre-grasp point (gripper::approach_clearance), while they close to the
+// contact at the shell's outer radius, and while they open again as the belts draw the target in
+// (gripper::pull_in_clearance, the palm still), and while the distal phalanges wrap round it
+// (gripper::wrap_clearance) from where that starts to the end of the pull-in. The nearest such
+// distance is taken. The open hand's choice checks the wrap too. (Lifting the target on its
+// fingertips before the pull-in was tried in simulation: the two-point pinch let the bottle turn
+// over; advancing the palm onto it during the pull-in ended the pull-in early, the distal phalanges
+// reading as wrapped while the bottle was still at the fingertips.)
+//
+// Directions are sampled at 1 degree (360 samples, obviously correct); the
 // chosen θ is the sample nearest the shoulder direction whose free arc holds a sector of
 // `sector_half_angle_rad` each side (or the widest free arc if none does). Pickable objects are
-// ranked by the wrist's distance from the shoulder, nearest first.
+// ranked open-hand targets first, then by the wrist's distance from the shoulder, nearest first.
 
 #include <Eigen/Core>
 
@@ -22,6 +38,7 @@
 
 #include "apple/grasp/interval.hpp"
 #include "apple/gripper/finger_geometry.hpp"
+#include "apple/skills/hand_shape.hpp"
 #include "apple/skills/pick_place_config.hpp"
 #include "apple/perception/detector.hpp"
 
@@ -32,7 +49,7 @@ enum class Reason : std::uint8_t {
   kNone,
   kNothingDetected,   ///< the detector found no upright cylinder (or no pallet plane)
   kOutOfReach,        ///< the wrist point of every free approach is outside the arm's reach
-  kBlocked,           ///< neighbours leave no approach direction for the open fingers
+  kBlocked,           ///< neighbours leave no approach direction for the open or the pre-shaped fingers
   kFacingAway,        ///< the only free approaches point away from the arm
   kNoApproach,        ///< the kinematic rehearsal of the cycle (pre-grasp to place) did not complete
   kLying,             ///< a cluster that is not upright (a knocked-over bottle)
@@ -52,6 +69,7 @@ struct Candidate {
   Reason reason = Reason::kNone;          // kNone when pickable
   Eigen::Vector3d approach = Eigen::Vector3d::UnitX();  // horizontal unit, from the axis to the palm
   grasp::Sector sector;                   // the truncated interval around `approach`
+  HandShape hand;                         // fully open, or pre-shaped for the gaps round the target
   double wrist_reach_m = 0.0;             // shoulder to wrist point
   std::string text;                       // human-readable detail of `reason`
 };

@@ -125,4 +125,82 @@ TEST(FingerGeometry, SweepReachesTheTargetAtContact) {
 }
 
 }  // namespace
+// The pre-shaped approach: the standing fingers' clearance over palm positions every 0.1 mm of
+// the travel (the reference) against the function's 5 mm steps.
+TEST(FingerGeometry, ApproachClearanceIsTheMinimumOverTheWayIn) {
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> angle(0.6, 1.45), px(0.1, 0.35), py(-0.15, 0.15), radius(0.02, 0.045), travel(0.0, 0.15);
+  for (int trial = 0; trial < 300; ++trial) {
+    const double theta = angle(rng), r = radius(rng), t = travel(rng);
+    const Eigen::Vector2d p(px(rng), py(rng));
+    double sampled = std::numeric_limits<double>::infinity();
+    for (int i = 0; i <= 1500; ++i) {
+      sampled = std::min(sampled, sweep_clearance(kFinger, theta, theta, p + Eigen::Vector2d(t * i / 1500.0, 0.0), r));
+    }
+    // Between the 5 mm steps the clearance can dip by at most what the fingers' sides approach in
+    // 2.5 mm of travel. Deep inside a finger the distance jumps where the pad side turns into the
+    // back: only clearances a check could pass count.
+    if (sampled < -0.005) continue;
+    const double fast = approach_clearance(kFinger, theta, p, r, t);
+    EXPECT_GE(fast, sampled - 1e-12) << "p " << p.transpose() << " θ " << theta << " travel " << t;
+    EXPECT_LE(fast, sampled + 2.6e-3) << "p " << p.transpose() << " θ " << theta << " travel " << t;
+  }
+  // No travel: the fingers standing where they are.
+  EXPECT_DOUBLE_EQ(approach_clearance(kFinger, 1.2, {0.25, 0.08}, 0.03, 0.0), sweep_clearance(kFinger, 1.2, 1.2, {0.25, 0.08}, 0.03));
+}
+
+TEST(FingerGeometry, ContactAlongTheFingerIsWhereThePadTouches) {
+  // The pad line at the contact angle touches the cylinder at the foot of its axis: that point on
+  // the finger line lies radius + pad offset from the axis, `along` from the pivot.
+  for (const double x : {0.19, 0.22, 0.25}) {
+    const double r = 0.033;
+    const double theta = pad_contact_angle(kFinger, r, x);
+    ASSERT_FALSE(std::isnan(theta)) << x;
+    const double along = contact_along_finger(kFinger, x, theta);
+    const Eigen::Vector2d foot(kFinger.pivot_x_m + along * std::sin(theta), kFinger.pivot_y_m + along * std::cos(theta));
+    EXPECT_NEAR((foot - Eigen::Vector2d(x, 0.0)).norm(), r + kFinger.pad_offset_m, 1e-12) << x;
+    EXPECT_GT(along, 0.0);
+    EXPECT_LE(along, kFinger.finger_length_m);
+  }
+}
+
+// The pull-in with the palm still: the fingers at the contact angle of every place the object passes
+// (the reference: every 0.1 mm of its travel), until the contact reaches the proximal phalanx.
+TEST(FingerGeometry, PullInClearanceFollowsTheOpeningFingers) {
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> start(0.2, 0.27), px(0.1, 0.35), py(-0.15, 0.15), radius(0.025, 0.04);
+  for (int trial = 0; trial < 60; ++trial) {
+    const double r = radius(rng), x0 = start(rng);
+    const Eigen::Vector2d p(px(rng), py(rng));
+    double sampled = std::numeric_limits<double>::infinity();
+    for (double x = x0; x > kFinger.palm_front_m + r; x -= 1e-4) {
+      const double theta = pad_contact_angle(kFinger, r, x);
+      if (std::isnan(theta) || contact_along_finger(kFinger, x, theta) < kFinger.phalanx_length_m) break;
+      sampled = std::min(sampled, sweep_clearance(kFinger, theta, theta, p, 0.03));
+    }
+    const double fast = pull_in_clearance(kFinger, r, x0, p, 0.03);
+    if (std::isinf(sampled)) {
+      EXPECT_TRUE(std::isinf(fast)) << "x0 " << x0;
+      continue;
+    }
+    EXPECT_GE(fast, sampled - 1e-12) << "p " << p.transpose() << " x0 " << x0;
+    EXPECT_LE(fast, sampled + 2.5e-3) << "p " << p.transpose() << " x0 " << x0;  // 2 mm steps of the object
+  }
+  // A neighbour right beside a target held at the fingertips is met as the fingers open; one far
+  // off to the side is not.
+  const double r = 0.033, x0 = 0.265;
+  EXPECT_LT(pull_in_clearance(kFinger, r, x0, {x0, 0.1}, r), 0.0);
+  EXPECT_GT(pull_in_clearance(kFinger, r, x0, {x0, 0.3}, r), 0.05);
+}
+
+TEST(FingerGeometry, WrapClearanceIsTheBandRoundTheFarSide) {
+  const double r = 0.033;
+  const double band = std::hypot(r + kFinger.pad_offset_m, kFinger.finger_length_m - kFinger.phalanx_length_m) + kFinger.back_offset_m;
+  // Behind the held object (away from the palm) and beside it: the band's thickness counts.
+  EXPECT_NEAR(wrap_clearance(kFinger, r, {0.1, 0.0}, 0.03), 0.1 - 0.03 - band, 1e-12);
+  EXPECT_NEAR(wrap_clearance(kFinger, r, {0.0, -0.09}, 0.03), 0.09 - 0.03 - band, 1e-12);
+  // On the palm's side the straight fingers' checks decide.
+  EXPECT_TRUE(std::isinf(wrap_clearance(kFinger, r, {-0.08, 0.05}, 0.03)));
+}
+
 }  // namespace apple::gripper

@@ -214,6 +214,36 @@ TEST(GraspExecutor, ReleaseOpensAndReturnsToIdle) {
   EXPECT_EQ(executor.phase(), GraspPhase::kIdle);
 }
 
+TEST(GraspExecutor, OpensToAPreShapeAndReleasesFullyOpen) {
+  // After a failed clutter grasp the hand opens only to its pre-shape (which passes the
+  // neighbours); a release always opens fully.
+  GraspExecutor executor;
+  ObjectTrace object;
+  executor.grasp();
+  double t = run(executor, 0.0, 3.0, std::ref(object));  // by reference: the trace's angle is read below
+  ASSERT_EQ(executor.phase(), GraspPhase::kHolding);
+  double angle = object.angle;
+  const auto opening = [&](double, const interfaces::GripperCommand& command) {
+    if (command.mode == interfaces::OpeningMode::kPosition && command.opening_rad < angle) angle = std::max(command.opening_rad, angle - 0.002);
+    return at(angle, 100.0);
+  };
+  executor.open(0.6);
+  t = run(executor, t, 2.0, opening);
+  EXPECT_EQ(executor.phase(), GraspPhase::kIdle);
+  EXPECT_NEAR(angle, 0.6 + executor.config().open_rad, 0.003) << "stopped where the pre-shape is within open_rad";
+  EXPECT_DOUBLE_EQ(open_command(executor.config(), 0.6).opening_rad, 0.6);
+
+  executor.grasp();
+  object.angle = angle;
+  t = run(executor, t, 3.0, std::ref(object));
+  ASSERT_EQ(executor.phase(), GraspPhase::kHolding);
+  angle = object.angle;
+  executor.release();
+  t = run(executor, t, 3.0, opening);
+  EXPECT_EQ(executor.phase(), GraspPhase::kIdle);
+  EXPECT_LT(angle, executor.config().open_rad);
+}
+
 TEST(GraspExecutor, TimesOutWhenTheFingersNeverStop) {
   GraspExecutor executor;
   executor.grasp();
