@@ -258,7 +258,7 @@ GraspTrialResult run_single_trial(const std::filesystem::path& root, std::uint64
   // palm would stop too).
   const control::TaskDynamics approach{.gain = skill.motion.interval_gain, .max_rate = skill.motion.interval_max_rate};
   const bool at_pre_grasp = rig.run(skills::pre_grasp_stack(context), config.approach_timeout_s, [&](const control::ArmTickResult& r) {
-    return skills::pre_grasp_reached(rig.kinematics(), *rig.move(), r.level_violation, skill.target);
+    return skills::pre_grasp_reached(rig.kinematics(), *rig.move(), r.level_violation, target, skill.target);
   });
   if (!at_pre_grasp || rig.move_palm(context, T_pre, approach, 0.01, config.approach_timeout_s) == TrialRig::Move::kTimeout ||
       rig.move_palm(context, T_goal, approach, 0.003, config.approach_timeout_s) == TrialRig::Move::kTimeout) {
@@ -430,7 +430,7 @@ GraspTrialResult run_dense_trial(const std::filesystem::path& root, std::uint64_
   // The skill's pre-grasp with the hand open, the pre-shape there, and the approach: into the grasp
   // interval, held there inside_hold_s.
   const bool at_pre_grasp = rig.run(skills::pre_grasp_stack(context), skill.motion.move_timeout_s, [&](const control::ArmTickResult& r) {
-    return skills::pre_grasp_reached(rig.kinematics(), *rig.move(), r.level_violation, skill.target);
+    return skills::pre_grasp_reached(rig.kinematics(), *rig.move(), r.level_violation, target, skill.target);
   });
   rig.set_idle_opening(target.hand.pre_shape_rad);
   rig.hold(skill.gripper.opening_timeout_s, [&](const gripper::GraspTick&) {

@@ -55,7 +55,7 @@ PickPhase CyclePlanner::rehearse(const PlanRequest& request, const PickTarget& t
                        .slot = std::nullopt, .T_base_palm = palm_pose(), .after_failure = false};
   const auto at_move_target = [&](const control::ArmTickResult&) { return move_error(kinematics_, *move) < m.move_tolerance_m; };
   if (!run(PickPhase::kPreGrasp, context, m.move_timeout_s, q, move,
-           [&](const control::ArmTickResult& r) { return pre_grasp_reached(kinematics_, *move, r.level_violation, config_.target); })) {
+           [&](const control::ArmTickResult& r) { return pre_grasp_reached(kinematics_, *move, r.level_violation, target, config_.target); })) {
     return PickPhase::kPreGrasp;
   }
   context.T_base_palm = palm_pose();

@@ -279,7 +279,7 @@ const SkillOutput& PickPlaceSkill::tick(const SkillInput& input) {
     case PickPhase::kPreGrasp:
       run_controller(q);
       robot::forward_kinematics(model_, q, kinematics_);
-      if (pre_grasp_reached(kinematics_, *move_, controller_result_.level_violation, config_.target)) {
+      if (pre_grasp_reached(kinematics_, *move_, controller_result_.level_violation, attempt_.target, config_.target)) {
         enter(PickPhase::kApproach, input, "at the pre-grasp point; enter the grasp interval");
       } else if (elapsed > m.move_timeout_s) {
         fail_attempt(Reason::kMotionTimeout, fmt::format("pre-grasp not reached in {:.1f} s ({:.3f} m off)", elapsed, move_error_at(q)), input);

@@ -382,8 +382,9 @@ double move_error(const robot::KinematicsData& data, const MoveGoal& goal) {
 }
 
 bool pre_grasp_reached(const robot::KinematicsData& data, const MoveGoal& goal, const std::vector<double>& level_violation,
-                       const TargetConfig& config) {
-  return move_error(data, goal) < config.waypoint_tolerance_m && level_violation.size() > 1 && level_violation[1] < 1e-3;
+                       const PickTarget& target, const TargetConfig& config) {
+  const double tolerance = target.hand.pre_shaped() ? config.pre_shaped_waypoint_tolerance_m : config.waypoint_tolerance_m;
+  return move_error(data, goal) < tolerance && level_violation.size() > 1 && level_violation[1] < 1e-3;
 }
 
 }  // namespace apple::skills

@@ -36,6 +36,7 @@ struct TargetConfig {
                                           // pushed bottle tips less (apple eval grasp 79 % vs 67 % at mid-height)
   double pre_grasp_clearance_m = 0.02;  // gripper body from the target on the way to the pre-grasp point
   double waypoint_tolerance_m = 0.03;   // the pre-grasp point counts as reached within this
+  double pre_shaped_waypoint_tolerance_m = 0.004;  // for a pre-shaped hand: its fingers come in straight from there
   // The pre-shaped hand, where the open one is blocked (targets.hpp): the fingers partly closed on
   // the approach so they enter the gaps beside the target.
   bool pre_shape = true;                // false: the fully open hand only (the ablation of apple eval grasp)
@@ -148,6 +149,7 @@ void visit_fields(V& v, TargetConfig& t) {
   v.field("grasp_above_low_plane_m", t.grasp_above_low_plane_m, "m, pre-grasp point above the lower plane", Positive{});
   v.field("pre_grasp_clearance_m", t.pre_grasp_clearance_m, "m, gripper body from the target on the way", Positive{});
   v.field("waypoint_tolerance_m", t.waypoint_tolerance_m, "m, the pre-grasp point is reached within this", Positive{});
+  v.field("pre_shaped_waypoint_tolerance_m", t.pre_shaped_waypoint_tolerance_m, "m, the same for a pre-shaped hand", Positive{});
   v.field("pre_shape", t.pre_shape, "pre-shape the hand where the open fingers are blocked; false: the fully open hand only");
   v.field("pre_shape_margin_m", t.pre_shape_margin_m, "m, the pre-shaped pads clear the target by this", Positive{});
   v.field("pre_shaped_clearance_m", t.pre_shaped_clearance_m, "m, the pre-shaped fingers pass the neighbours by this", Positive{});

@@ -174,8 +174,10 @@ struct PhaseStack {
 
 /// Distance (m) of the goal's point from its target at the kinematics in `data`.
 [[nodiscard]] double move_error(const robot::KinematicsData& data, const MoveGoal& goal);
-/// The pre-grasp waypoint is reached: oriented (level 1 met) and near the point (level 2).
+/// The pre-grasp waypoint is reached: oriented (level 1 met) and near the point (level 2): within
+/// `waypoint_tolerance_m`, for a pre-shaped `target` within `pre_shaped_waypoint_tolerance_m` (its
+/// fingers come in straight from there, millimetres beside the neighbours).
 [[nodiscard]] bool pre_grasp_reached(const robot::KinematicsData& data, const MoveGoal& goal, const std::vector<double>& level_violation,
-                                     const TargetConfig& config);
+                                     const PickTarget& target, const TargetConfig& config);
 
 }  // namespace apple::skills
