@@ -1,6 +1,8 @@
 # The truck beside a densely packed storage pallet of 24 bottles (0.1 m pitch), its EUR half-pallet
 # empty: the simulator's tests and benchmark (contacts, sleeping, detection of many goods). The
-# mission refuses this grid (the closing fingers would sweep the neighbours; docs/pick_place.md). Schema: docs/simulation.md. Paths are relative to the
+# mission refuses this grid with its reasons: the open fingers would sweep the neighbours and no
+# pre-shape of the 22 mm fingers fits the 34 mm gaps with the pull-in (docs/pick_place.md, "Clutter").
+# Schema: docs/simulation.md. Paths are relative to the
 # repository root (or to --root). Poses [x, y, yaw] in m and rad in the hall frame.
 name: dense_storage
 seed: 1

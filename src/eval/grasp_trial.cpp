@@ -432,13 +432,17 @@ GraspTrialResult run_dense_trial(const std::filesystem::path& root, std::uint64_
   const bool at_pre_grasp = rig.run(skills::pre_grasp_stack(context), skill.motion.move_timeout_s, [&](const control::ArmTickResult& r) {
     return skills::pre_grasp_reached(rig.kinematics(), *rig.move(), r.level_violation, target, skill.target);
   });
+  if (!at_pre_grasp) {  // as the skill: the attempt ends here, before the fingers pre-shape among the goods
+    result.failure = rig.driver_fault() ? "driver" : "pre_grasp_not_reached";
+    return tally_neighbours();
+  }
   rig.set_idle_opening(target.hand.pre_shape_rad);
   rig.hold(skill.gripper.opening_timeout_s, [&](const gripper::GraspTick&) {
     return rig.gripper_state().opening_rad >= target.hand.pre_shape_rad - skill.gripper.open_rad;
   });
   context.T_base_palm = rig.T_base_palm();
   double inside_since_s = -1.0;
-  const bool inside = at_pre_grasp && rig.run(skills::approach_stack(context), skill.motion.approach_timeout_s, [&](const control::ArmTickResult&) {
+  const bool inside = rig.run(skills::approach_stack(context), skill.motion.approach_timeout_s, [&](const control::ArmTickResult&) {
     if (!grasp::check(target.interval, rig.geometry().palm, rig.T_base_palm()).inside) {
       inside_since_s = -1.0;
       return false;
@@ -447,7 +451,7 @@ GraspTrialResult run_dense_trial(const std::filesystem::path& root, std::uint64_
     return world.time_s() - inside_since_s >= skill.motion.inside_hold_s;
   });
   if (!inside) {
-    result.failure = rig.driver_fault() ? "driver" : at_pre_grasp ? "approach_timeout" : "pre_grasp_not_reached";
+    result.failure = rig.driver_fault() ? "driver" : "approach_timeout";
     return tally_neighbours();
   }
   if (tilt_of(world) > kFallenRad) {

@@ -124,7 +124,6 @@ TEST(FingerGeometry, SweepReachesTheTargetAtContact) {
   EXPECT_GT(closing_sweep_clearance(kFinger, theta, Eigen::Vector2d(x, 0.22), r), 0.0);
 }
 
-}  // namespace
 // The pre-shaped approach: the standing fingers' clearance over palm positions every 0.1 mm of
 // the travel (the reference) against the function's 5 mm steps.
 TEST(FingerGeometry, ApproachClearanceIsTheMinimumOverTheWayIn) {
@@ -203,4 +202,5 @@ TEST(FingerGeometry, WrapClearanceIsTheBandRoundTheFarSide) {
   EXPECT_TRUE(std::isinf(wrap_clearance(kFinger, r, {-0.08, 0.05}, 0.03)));
 }
 
+}  // namespace
 }  // namespace apple::gripper

@@ -98,6 +98,24 @@ TEST(GraspExecutor, PullInEndsWhenBothDistalPhalangesWrap) {
   EXPECT_LT(last.belt_travel_mm, 30.0);
 }
 
+TEST(GraspExecutor, AFingertipGraspIsNotEndedByAWrapBeforeItsMinimumPullIn) {
+  // The distal phalanges read as wrapped after 20 mm: a grasp asking for 50 mm pulls on to 50 mm.
+  ObjectTrace quick{.belt_free_mm = 200.0, .wrap_per_mm = 0.01};
+  GraspExecutor plain;
+  plain.grasp();
+  double t = run(plain, 0.0, 3.0, quick);
+  EXPECT_LT(plain.tick(t, quick(t, {})).belt_travel_mm, 30.0);
+  ObjectTrace trace{.belt_free_mm = 200.0, .wrap_per_mm = 0.01};
+  GraspExecutor fingertip;
+  fingertip.grasp(50.0);
+  t = run(fingertip, 0.0, 4.0, std::ref(trace));
+  const GraspTick& last = fingertip.tick(t, trace(t, {}));
+  EXPECT_EQ(last.phase, GraspPhase::kHolding);
+  EXPECT_TRUE(last.enveloping);
+  EXPECT_GE(last.belt_travel_mm, 50.0);
+  EXPECT_LT(last.belt_travel_mm, 55.0);
+}
+
 TEST(GraspExecutor, PullInStopsAtMaximumBeltTravel) {
   GraspExecutor executor;
   ObjectTrace object{.belt_free_mm = 500.0, .wrap_per_mm = 0.001};  // never wraps, never stalls
