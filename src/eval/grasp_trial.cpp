@@ -187,6 +187,62 @@ class TrialRig {
   double idle_opening_rad_ = 0.0;
 };
 
+/// The goods settled with the fingers open, then one frame of the noisy palm camera at the sensing
+/// pose through the skill's detector; false with `result.failure` set when a driver or the camera
+/// fails.
+bool settle_and_detect(sim::World& world, TrialRig& rig, const skills::PickPlaceConfig& skill, perception::DetectionResult& detection,
+                       GraspTrialResult& result) {
+  if (!rig.read()) {
+    result.failure = "driver";
+    return false;
+  }
+  rig.hold(0.3, [](const gripper::GraspTick&) { return false; });
+  interfaces::DepthFrame frame;
+  if (world.palm_camera().capture(frame) != interfaces::DepthCameraStatus::kOk) {
+    result.failure = "camera";
+    return false;
+  }
+  perception::DetectorWorkspace workspace;
+  detection = perception::detect_objects(frame.cloud, frame.T_base_camera, skill.detector, workspace);
+  return true;
+}
+
+/// After the grasp held: the skill's lift, then a hold; the bottle must come along with the palm.
+/// The bottle in the palm frame (ground truth) before and after: how far it slid along the palm's
+/// vertical axis, the held axis (a bottle settling between the pads, along the palm's x, is held
+/// all the same). The lift leaves the palm free to tilt within the held axis' cone, so world
+/// heights would blame a tilt on the grasp.
+void lift_and_judge(sim::World& world, TrialRig& rig, PhaseContext& context, const Cylinder& object, const GraspTrialConfig& config,
+                    GraspTrialResult& result) {
+  const auto p_palm_bottle = [&]() -> Eigen::Vector3d {
+    return ((world.T_world_base() * rig.T_base_palm()).inverse() * world.T_world_body("bottle")).translation();
+  };
+  const Eigen::Vector3d in_hand_before = p_palm_bottle();
+  const double z_palm_before = rig.T_base_palm().translation().z();
+  const skills::HeldObject held = skills::held_in_hand(object, rig.T_base_palm(), rig.geometry().fingers, rig.gripper_state().opening_rad);
+  context.held = &held;
+  context.T_base_palm = rig.T_base_palm();
+  const skills::MotionConfig& m = context.config.motion;
+  rig.run(skills::lift_stack(context), m.move_timeout_s, [&](const control::ArmTickResult&) {
+    return skills::move_error(rig.kinematics(), *rig.move()) < m.move_tolerance_m;
+  });  // judged by the rises below
+  rig.hold(config.hold_s, [](const gripper::GraspTick& t) { return t.phase == gripper::GraspPhase::kFailed; });
+  const double palm_rise = rig.T_base_palm().translation().z() - z_palm_before;
+  result.slide_m = std::abs((p_palm_bottle() - in_hand_before).dot(rig.geometry().palm.vertical_axis));
+  context.held = nullptr;
+  if (rig.driver_fault()) {
+    result.failure = "driver";
+  } else if (rig.grasp_tick().phase != gripper::GraspPhase::kHolding) {
+    result.failure = std::string(gripper::to_string(rig.grasp_tick().failure));
+  } else if (palm_rise < config.min_lift_m) {
+    result.failure = "lift_not_reached";
+  } else if (result.slide_m > config.max_slide_m) {
+    result.failure = "slid_in_hand";
+  } else {
+    result.success = true;
+  }
+}
+
 GraspTrialResult run_single_trial(const std::filesystem::path& root, std::uint64_t seed, const GraspTrialConfig& config,
                                   const skills::PickPlaceConfig& skill) {
   std::mt19937_64 rng(seed);
@@ -202,20 +258,8 @@ GraspTrialResult run_single_trial(const std::filesystem::path& root, std::uint64
   gripper::GraspExecutorConfig grasp = skill.gripper;
   if (!config.pull_in) grasp.belt_speed_mm_s = 0.0;
   TrialRig rig(world, model, skill, grasp);
-  if (!rig.read()) {
-    result.failure = "driver";
-    return result;
-  }
-  rig.hold(0.3, [](const gripper::GraspTick&) { return false; });  // fingers open, goods settled
-
-  // Detect through the noisy palm camera at the sensing pose.
-  interfaces::DepthFrame frame;
-  if (world.palm_camera().capture(frame) != interfaces::DepthCameraStatus::kOk) {
-    result.failure = "camera";
-    return result;
-  }
-  perception::DetectorWorkspace workspace;
-  const perception::DetectionResult detection = perception::detect_objects(frame.cloud, frame.T_base_camera, skill.detector, workspace);
+  perception::DetectionResult detection;
+  if (!settle_and_detect(world, rig, skill, detection, result)) return result;
   const perception::DetectedCylinder* seen = nullptr;
   for (const perception::DetectedCylinder& c : detection.cylinders) {
     if ((c.center.head<2>() - xy).norm() < 0.05) seen = &c;
@@ -288,36 +332,7 @@ GraspTrialResult run_single_trial(const std::filesystem::path& root, std::uint64
   result.enveloping = after_grasp.enveloping;
   result.belt_travel_mm = after_grasp.belt_travel_mm;
 
-  // The skill's lift, then a hold: the bottle must come along with the palm.
-  // The bottle in the palm frame (ground truth) before and after: how far it slid along the palm's
-  // vertical axis, the held axis (a bottle settling between the pads, along the palm's x, is held
-  // all the same). The lift leaves the palm free to tilt within the held axis' cone, so world
-  // heights would blame a tilt on the grasp.
-  const auto p_palm_bottle = [&]() -> Eigen::Vector3d {
-    return ((world.T_world_base() * rig.T_base_palm()).inverse() * world.T_world_body("bottle")).translation();
-  };
-  const Eigen::Vector3d in_hand_before = p_palm_bottle();
-  const double z_palm_before = rig.T_base_palm().translation().z();
-  const skills::HeldObject held = skills::held_in_hand(object, rig.T_base_palm(), rig.geometry().fingers, rig.gripper_state().opening_rad);
-  context.held = &held;
-  context.T_base_palm = rig.T_base_palm();
-  rig.run(skills::lift_stack(context), skill.motion.move_timeout_s, [&](const control::ArmTickResult&) {
-    return skills::move_error(rig.kinematics(), *rig.move()) < skill.motion.move_tolerance_m;
-  });  // judged by the rises below
-  rig.hold(config.hold_s, [](const gripper::GraspTick& t) { return t.phase == gripper::GraspPhase::kFailed; });
-  const double palm_rise = rig.T_base_palm().translation().z() - z_palm_before;
-  result.slide_m = std::abs((p_palm_bottle() - in_hand_before).dot(rig.geometry().palm.vertical_axis));
-  if (rig.driver_fault()) {
-    result.failure = "driver";
-  } else if (rig.grasp_tick().phase != gripper::GraspPhase::kHolding) {
-    result.failure = std::string(gripper::to_string(rig.grasp_tick().failure));
-  } else if (palm_rise < config.min_lift_m) {
-    result.failure = "lift_not_reached";
-  } else if (result.slide_m > config.max_slide_m) {
-    result.failure = "slid_in_hand";
-  } else {
-    result.success = true;
-  }
+  lift_and_judge(world, rig, context, object, config, result);
   return result;
 }
 
@@ -386,19 +401,8 @@ GraspTrialResult run_dense_trial(const std::filesystem::path& root, std::uint64_
     }
     return result;
   };
-  if (!rig.read()) {
-    result.failure = "driver";
-    return result;
-  }
-  rig.hold(0.3, [](const gripper::GraspTick&) { return false; });  // fingers open, goods settled
-
-  interfaces::DepthFrame frame;
-  if (world.palm_camera().capture(frame) != interfaces::DepthCameraStatus::kOk) {
-    result.failure = "camera";
-    return result;
-  }
-  perception::DetectorWorkspace workspace;
-  const perception::DetectionResult detection = perception::detect_objects(frame.cloud, frame.T_base_camera, skill.detector, workspace);
+  perception::DetectionResult detection;
+  if (!settle_and_detect(world, rig, skill, detection, result)) return result;
   int seen = -1;
   for (std::size_t i = 0; i < detection.cylinders.size(); ++i) {
     if ((detection.cylinders[i].center.head<2>() - xy).norm() < 0.03) seen = static_cast<int>(i);
@@ -474,31 +478,7 @@ GraspTrialResult run_dense_trial(const std::filesystem::path& root, std::uint64_
   result.time_to_stable_s = world.time_s() - grasp_start_s;
   result.enveloping = rig.grasp_tick().enveloping;
   result.belt_travel_mm = rig.grasp_tick().belt_travel_mm;
-  const Eigen::Isometry3d T_grasp = rig.T_base_palm();
-  const auto p_palm_bottle = [&]() -> Eigen::Vector3d {
-    return ((world.T_world_base() * rig.T_base_palm()).inverse() * world.T_world_body("bottle")).translation();
-  };
-  const Eigen::Vector3d in_hand_before = p_palm_bottle();
-  const skills::HeldObject held = skills::held_in_hand(object, T_grasp, rig.geometry().fingers, rig.gripper_state().opening_rad);
-  context.held = &held;
-  context.T_base_palm = T_grasp;
-  rig.run(skills::lift_stack(context), skill.motion.move_timeout_s, [&](const control::ArmTickResult&) {
-    return skills::move_error(rig.kinematics(), *rig.move()) < skill.motion.move_tolerance_m;
-  });  // judged by the rise below
-  rig.hold(config.hold_s, [](const gripper::GraspTick& t) { return t.phase == gripper::GraspPhase::kFailed; });
-  const double palm_rise = rig.T_base_palm().translation().z() - T_grasp.translation().z();
-  result.slide_m = std::abs((p_palm_bottle() - in_hand_before).dot(rig.geometry().palm.vertical_axis));
-  if (rig.driver_fault()) {
-    result.failure = "driver";
-  } else if (rig.grasp_tick().phase != gripper::GraspPhase::kHolding) {
-    result.failure = std::string(gripper::to_string(rig.grasp_tick().failure));
-  } else if (palm_rise < config.min_lift_m) {
-    result.failure = "lift_not_reached";
-  } else if (result.slide_m > config.max_slide_m) {
-    result.failure = "slid_in_hand";
-  } else {
-    result.success = true;
-  }
+  lift_and_judge(world, rig, context, object, config, result);
   return tally_neighbours();
 }
 
