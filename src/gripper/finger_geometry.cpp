@@ -1,6 +1,7 @@
 #include "apple/gripper/finger_geometry.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -11,6 +12,21 @@ namespace {
 double segment_distance(const Eigen::Vector2d& a, const Eigen::Vector2d& u, double length, const Eigen::Vector2d& p) {
   const double t = std::clamp((p - a).dot(u), 0.0, length);
   return (p - (a + t * u)).norm();
+}
+
+/// Clearance of both fingers standing straight at the opening whose sine and cosine are given (the
+/// trigonometry is the costly part, so callers that vary only the disc compute it once).
+double standing_clearance(const catalog::FingerGeometry& finger, double sin_theta, double cos_theta, const Eigen::Vector2d& p_palm,
+                          double radius_m) {
+  double clearance = std::numeric_limits<double>::infinity();
+  for (const double side : {1.0, -1.0}) {
+    const Eigen::Vector2d pivot(finger.pivot_x_m, side * finger.pivot_y_m);
+    const Eigen::Vector2d u(sin_theta, side * cos_theta);
+    const Eigen::Vector2d pad_normal(cos_theta, -side * sin_theta);  // towards the other finger
+    const double thickness = (p_palm - pivot).dot(pad_normal) >= 0.0 ? finger.pad_offset_m : finger.back_offset_m;
+    clearance = std::min(clearance, segment_distance(pivot, u, finger.finger_length_m, p_palm) - thickness - radius_m);
+  }
+  return clearance;
 }
 
 }  // namespace
@@ -42,20 +58,22 @@ double held_axis_x(const catalog::FingerGeometry& finger, double radius_m, doubl
 }
 
 double sweep_clearance(const catalog::FingerGeometry& finger, double from_rad, double to_rad, const Eigen::Vector2d& p_palm, double radius_m) {
-  // 0.01 rad steps: at the 0.15 m fingertip the sweep moves 1.5 mm between samples.
+  // Both ends and every multiple of 0.01 rad between (at the 0.15 m fingertip the sweep moves
+  // 1.5 mm between samples), their sines and cosines from a table: the target choice sweeps
+  // thousands of times per detection.
   constexpr double kStep = 0.01;
+  constexpr int kTable = 160;  // covers 0 to 1.59 rad, past fully closed
+  static const std::array<Eigen::Vector2d, kTable> sin_cos = [] {
+    std::array<Eigen::Vector2d, kTable> table;
+    for (int k = 0; k < kTable; ++k) table[static_cast<std::size_t>(k)] = {std::sin(k * kStep), std::cos(k * kStep)};
+    return table;
+  }();
   const double low = std::min(from_rad, to_rad), high = std::max(from_rad, to_rad);
-  double clearance = std::numeric_limits<double>::infinity();
-  const int steps = static_cast<int>(std::ceil((high - low) / kStep));
-  for (int i = 0; i <= steps; ++i) {
-    const double theta = std::min(low + i * kStep, high);
-    for (const double side : {1.0, -1.0}) {
-      const Eigen::Vector2d pivot(finger.pivot_x_m, side * finger.pivot_y_m);
-      const Eigen::Vector2d u(std::sin(theta), side * std::cos(theta));
-      const Eigen::Vector2d pad_normal(std::cos(theta), -side * std::sin(theta));  // towards the other finger
-      const double thickness = (p_palm - pivot).dot(pad_normal) >= 0.0 ? finger.pad_offset_m : finger.back_offset_m;
-      clearance = std::min(clearance, segment_distance(pivot, u, finger.finger_length_m, p_palm) - thickness - radius_m);
-    }
+  double clearance = std::min(standing_clearance(finger, std::sin(low), std::cos(low), p_palm, radius_m),
+                              standing_clearance(finger, std::sin(high), std::cos(high), p_palm, radius_m));
+  for (int k = static_cast<int>(std::floor(low / kStep)) + 1; k * kStep < high; ++k) {
+    const Eigen::Vector2d sc = k >= 0 && k < kTable ? sin_cos[static_cast<std::size_t>(k)] : Eigen::Vector2d(std::sin(k * kStep), std::cos(k * kStep));
+    clearance = std::min(clearance, standing_clearance(finger, sc.x(), sc.y(), p_palm, radius_m));
   }
   return clearance;
 }
@@ -67,10 +85,11 @@ double closing_sweep_clearance(const catalog::FingerGeometry& finger, double clo
 double approach_clearance(const catalog::FingerGeometry& finger, double opening_rad, const Eigen::Vector2d& p_palm, double radius_m,
                           double travel_m) {
   constexpr double kStep = 0.005;
+  const double sin_theta = std::sin(opening_rad), cos_theta = std::cos(opening_rad);
   // The palm `back` behind its grasp pose sees the disc `back` farther along its x axis.
-  double clearance = sweep_clearance(finger, opening_rad, opening_rad, p_palm + Eigen::Vector2d(travel_m, 0.0), radius_m);
+  double clearance = standing_clearance(finger, sin_theta, cos_theta, p_palm + Eigen::Vector2d(travel_m, 0.0), radius_m);
   for (double back = 0.0; back < travel_m; back += kStep) {
-    clearance = std::min(clearance, sweep_clearance(finger, opening_rad, opening_rad, p_palm + Eigen::Vector2d(back, 0.0), radius_m));
+    clearance = std::min(clearance, standing_clearance(finger, sin_theta, cos_theta, p_palm + Eigen::Vector2d(back, 0.0), radius_m));
   }
   return clearance;
 }
@@ -82,7 +101,7 @@ double pull_in_clearance(const catalog::FingerGeometry& finger, double radius_m,
   for (double x = axis_x_m; x > finger.palm_front_m + radius_m; x -= kStep) {
     const double theta = pad_contact_angle(finger, radius_m, x);
     if (std::isnan(theta) || contact_along_finger(finger, x, theta) < finger.phalanx_length_m) break;
-    clearance = std::min(clearance, sweep_clearance(finger, theta, theta, p_palm, disc_radius_m));
+    clearance = std::min(clearance, standing_clearance(finger, std::sin(theta), std::cos(theta), p_palm, disc_radius_m));
   }
   return clearance;
 }

@@ -89,19 +89,37 @@ bool shape_fits(const HandShape& hand, std::span<const Disc> near, const Approac
   const double contact = gripper::pad_contact_angle(finger, radius_m, hand.palm_outer_m);
   const double travel = hand.pre_grasp_palm_m - hand.palm_inner_m;
   const double clearance = config.pre_shaped_clearance_m;
+  // Every finger point stays within this of the palm origin: goods farther off, all the way in from
+  // the pre-grasp point, cannot be touched and are left out.
+  const double finger_reach = std::hypot(finger.pivot_x_m, finger.pivot_y_m) + finger.finger_length_m +
+                              std::max(finger.pad_offset_m, finger.back_offset_m);
+  const auto out_of_reach = [&](const Disc& n) {
+    const Eigen::Vector2d p = frame.palm_frame(n.p, hand.palm_inner_m);
+    // Nearest the palm origin over the approach: the disc at p + (t, 0), t in [0, travel].
+    return std::hypot(std::clamp(0.0, p.x(), p.x() + travel), p.y()) > finger_reach + n.r + clearance;
+  };
   // The cheap checks first: most directions fail where the fingers end up.
   for (const Disc& n : near) {
+    if (out_of_reach(n)) continue;
     for (const double palm : {hand.palm_inner_m, hand.palm_outer_m}) {
       if (gripper::sweep_clearance(finger, hand.pre_shape_rad, contact, frame.palm_frame(n.p, palm), n.r) < clearance) return false;
     }
   }
   for (const Disc& n : near) {
-    if (gripper::approach_clearance(finger, hand.pre_shape_rad, frame.palm_frame(n.p, hand.palm_inner_m), n.r, travel) < clearance ||
-        gripper::closing_sweep_clearance(finger, hand.pre_shape_rad, frame.palm_frame(n.p, hand.pre_grasp_palm_m), n.r) < clearance) {
+    if (out_of_reach(n)) continue;
+    if (gripper::approach_clearance(finger, hand.pre_shape_rad, frame.palm_frame(n.p, hand.palm_inner_m), n.r, travel) < clearance) {
+      return false;
+    }
+    // At the pre-grasp point most goods are beyond the fingers' reach, and closing from fully open
+    // is the long sweep.
+    const Eigen::Vector2d p_pre = frame.palm_frame(n.p, hand.pre_grasp_palm_m);
+    if (p_pre.norm() <= finger_reach + n.r + clearance &&
+        gripper::closing_sweep_clearance(finger, hand.pre_shape_rad, p_pre, n.r) < clearance) {
       return false;
     }
   }
   for (const Disc& n : near) {
+    if (out_of_reach(n)) continue;
     for (const double palm : {hand.palm_inner_m, hand.palm_outer_m}) {
       if (wrapped_clearance(frame.palm_frame(n.p, palm), palm, radius_m, n.r, finger) < clearance) return false;
       if (gripper::pull_in_clearance(finger, radius_m, palm, frame.palm_frame(n.p, palm), n.r) < clearance) return false;
@@ -110,14 +128,16 @@ bool shape_fits(const HandShape& hand, std::span<const Disc> near, const Approac
   return true;
 }
 
-/// The nearest pre-shaped hand that fits from `frame` (hand_shape.hpp, targets.hpp), or none.
-std::optional<HandShape> pre_shaped_hand(std::span<const Disc> near, const ApproachFrame& frame, double radius_m,
-                                         const catalog::FingerGeometry& finger, const TargetConfig& config) {
+/// Every pre-shaped hand for a cylinder of `radius_m`, nearest first: palm distances every 5 mm from
+/// where a pre-shape exists to where the pad contact leaves the fingertips (targets.hpp). They do not
+/// depend on the direction, so the scan over directions reuses them.
+std::vector<HandShape> pre_shapes(double radius_m, const catalog::FingerGeometry& finger, const TargetConfig& config) {
   constexpr double kPalmStep = 0.005;
+  std::vector<HandShape> shapes;
   // Nearer than this the pads of any pre-shape would touch the target: the distance at which the
   // pad line through the pivot clears it by the margin.
   const double reach = radius_m + config.pre_shape_margin_m + finger.pad_offset_m;
-  if (reach <= finger.pivot_y_m) return std::nullopt;
+  if (reach <= finger.pivot_y_m) return shapes;
   const double nearest = finger.pivot_x_m + std::sqrt(reach * reach - finger.pivot_y_m * finger.pivot_y_m) + 1e-4;
   for (double inner = nearest;; inner += kPalmStep) {
     HandShape hand{.pre_shape_rad = gripper::pad_contact_angle(finger, radius_m + config.pre_shape_margin_m, inner),
@@ -132,6 +152,15 @@ std::optional<HandShape> pre_shaped_hand(std::span<const Disc> near, const Appro
     hand.pre_grasp_palm_m = std::max(hand.palm_outer_m, tips_x + radius_m) + config.pre_grasp_distance_m;
     hand.fingertip = gripper::contact_along_finger(finger, inner, gripper::pad_contact_angle(finger, radius_m, inner)) > finger.phalanx_length_m;
     hand.min_pull_in_m = inner - gripper::wrap_start_x(finger, radius_m, inner);
+    shapes.push_back(hand);
+  }
+  return shapes;
+}
+
+/// The nearest of `shapes` that fits from `frame`, or none.
+std::optional<HandShape> pre_shaped_hand(std::span<const HandShape> shapes, std::span<const Disc> near, const ApproachFrame& frame,
+                                         double radius_m, const catalog::FingerGeometry& finger, const TargetConfig& config) {
+  for (const HandShape& hand : shapes) {
     if (shape_fits(hand, near, frame, radius_m, finger, config)) return hand;
   }
   return std::nullopt;
@@ -247,10 +276,11 @@ std::vector<Candidate> rank_targets(std::span<const perception::DetectedCylinder
         const double reach = (wrist_point(c, interval, horizontal(s * kStep), palm_distance_m, config) - p_shoulder).norm();
         return reach >= config.min_wrist_reach_m && reach <= config.max_wrist_reach_m;
       };
+      const std::vector<HandShape> candidates = pre_shapes(c.radius, finger, config);
       for (int s = 0; s < kSamples; ++s) {
         if (std::abs(wrap_angle(s * kStep - facing)) > std::min(config.pre_shaped_max_facing_angle_rad, config.max_facing_angle_rad)) continue;
         std::optional<HandShape>& shape = shapes[static_cast<std::size_t>(s)];
-        shape = pre_shaped_hand(near, ApproachFrame(s * kStep), c.radius, finger, config);
+        shape = pre_shaped_hand(candidates, near, ApproachFrame(s * kStep), c.radius, finger, config);
         if (shape && !(reachable(s, shape->palm_inner_m) && reachable(s, shape->pre_grasp_palm_m))) shape.reset();
         fits[static_cast<std::size_t>(s)] = shape.has_value();
       }
