@@ -238,7 +238,10 @@ std::vector<Candidate> rank_targets(std::span<const perception::DetectedCylinder
     const double rho = inner + 0.5 * interval.shell_width;  // the palm's distance from the axis
     const double contact = gripper::pad_contact_angle(finger, c.radius, rho);
     const double swept = std::isnan(contact) ? 0.5 * M_PI : contact;
-    const std::vector<Disc> near = neighbours_of(cylinders, i, rho + finger.pivot_x_m + finger.finger_length_m + config.pre_grasp_distance_m);
+    // Goods the fingers can reach from any palm position considered: a pre-shaped hand's pre-grasp
+    // point lies up to the fingers' length plus the pre-grasp distance beyond their pivots.
+    const double palm_reach = std::max(rho, finger.pivot_x_m + finger.finger_length_m + c.radius) + config.pre_grasp_distance_m;
+    const std::vector<Disc> near = neighbours_of(cylinders, i, palm_reach + finger.pivot_x_m + finger.finger_length_m);
     int swept_blocked = 0;
     Eigen::Vector2d swept_neighbour = Eigen::Vector2d::Zero();
     for (int s = 0; s < kSamples; ++s) {
