@@ -41,7 +41,7 @@ struct TargetConfig {
   // the approach so they enter the gaps beside the target.
   bool pre_shape = true;                // false: the fully open hand only (the ablation of apple eval grasp)
   double pre_shape_margin_m = 0.004;    // the pre-shaped pads clear the target by this at the shell's inner radius
-  double pre_shaped_clearance_m = 0.005;  // the pre-shaped fingers pass the neighbours by this (approach, closing, pull-in)
+  double pre_shaped_clearance_m = 0.005;  // the pre-shaped fingers pass the neighbours by this (every check)
   double pre_shaped_shell_width_m = 0.01; // m, the palm's radial band for a pre-shaped grasp (the pre-shape is made for its inner radius)
   double pre_shaped_approach_half_angle_rad = 0.02;  // the palm's approach axis round the normal to the axis: the
                                         // fingertips, 0.15 m out, swing 3 mm for 0.02 rad

@@ -11,18 +11,20 @@
 // (gripper::closing_sweep_clearance): a neighbour in that fan would be pushed over.
 //
 // Where the open hand finds no such direction and `pre_shape` is on, the pre-shaped hand is tried
-// (hand_shape.hpp): per direction within `pre_shaped_max_facing_angle_rad` of the shoulder's, the palm distance from the axis is scanned outwards from where a
-// pre-shape exists (5 mm steps) to where the pads' contact leaves the fingertips; the pre-shape is the
-// most closed opening whose pads clear the target by `pre_shape_margin_m` at the shell's inner
-// radius; the fingers at that opening must pass every neighbour by `pre_shaped_clearance_m` while
-// the palm comes in from the pre-grasp point (gripper::approach_clearance), while they close to the
-// contact at the shell's outer radius, and while they open again as the belts draw the target in
+// (hand_shape.hpp): per direction within `pre_shaped_max_facing_angle_rad` of the shoulder's, the
+// palm distance from the axis is scanned outwards from where a pre-shape exists (5 mm steps) to
+// where the pads' contact leaves the fingertips; the pre-shape is the most closed opening whose pads
+// clear the target by `pre_shape_margin_m` at the shell's inner radius; the fingers must pass every
+// neighbour by `pre_shaped_clearance_m` closing to the pre-shape at the pre-grasp point, while the
+// palm comes in from there (gripper::approach_clearance), while they close to the contact at the
+// shell's outer radius, while they open again as the belts draw the target in
 // (gripper::pull_in_clearance, the palm still), and while the distal phalanges wrap round it
-// (gripper::wrap_clearance) from where that starts to the end of the pull-in. The nearest such
-// distance is taken. The open hand's choice checks the wrap too. (Lifting the target on its
-// fingertips before the pull-in was tried in simulation: the two-point pinch let the bottle turn
-// over; advancing the palm onto it during the pull-in ended the pull-in early, the distal phalanges
-// reading as wrapped while the bottle was still at the fingertips.)
+// (gripper::wrap_clearance) from where that starts to the end of the pull-in; both the grasp's and
+// the pre-grasp point's wrist must be within reach. The nearest such distance is taken, in the
+// direction nearest the shoulder's. The open hand's choice checks the wrap too. (Lifting the target
+// on its fingertips before the pull-in was tried in simulation: the two-point pinch let the bottle
+// turn over; advancing the palm onto it during the pull-in ended the pull-in early, the distal
+// phalanges reading as wrapped while the bottle was still at the fingertips.)
 //
 // Directions are sampled at 1 degree (360 samples, obviously correct); the
 // chosen θ is the sample nearest the shoulder direction whose free arc holds a sector of
