@@ -20,16 +20,30 @@ double standing_clearance(const catalog::FingerGeometry& finger, double sin_thet
                           double radius_m) {
   double clearance = std::numeric_limits<double>::infinity();
   for (const double side : {1.0, -1.0}) {
-    const Eigen::Vector2d pivot(finger.pivot_x_m, side * finger.pivot_y_m);
-    const Eigen::Vector2d u(sin_theta, side * cos_theta);
-    const Eigen::Vector2d pad_normal(cos_theta, -side * sin_theta);  // towards the other finger
-    const double thickness = (p_palm - pivot).dot(pad_normal) >= 0.0 ? finger.pad_offset_m : finger.back_offset_m;
-    clearance = std::min(clearance, segment_distance(pivot, u, finger.finger_length_m, p_palm) - thickness - radius_m);
+    const FingerLine line = finger_line(finger, sin_theta, cos_theta, side);
+    const double thickness = (p_palm - line.pivot).dot(line.pad_normal) >= 0.0 ? finger.pad_offset_m : finger.back_offset_m;
+    clearance = std::min(clearance, segment_distance(line.pivot, line.along, finger.finger_length_m, p_palm) - thickness - radius_m);
   }
   return clearance;
 }
 
+/// The pad contact angle at `axis_x_m` while the contact lies on the distal phalanx; NaN once it has
+/// reached the proximal one (where the distal phalanges start to wrap) or there is none.
+double distal_contact_angle(const catalog::FingerGeometry& finger, double radius_m, double axis_x_m) {
+  const double theta = pad_contact_angle(finger, radius_m, axis_x_m);
+  if (std::isnan(theta) || contact_along_finger(finger, axis_x_m, theta) < finger.phalanx_length_m) {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  return theta;
+}
+
 }  // namespace
+
+FingerLine finger_line(const catalog::FingerGeometry& finger, double sin_theta, double cos_theta, double side) {
+  return {.pivot = {finger.pivot_x_m, side * finger.pivot_y_m},
+          .along = {sin_theta, side * cos_theta},
+          .pad_normal = {cos_theta, -side * sin_theta}};
+}
 
 double pad_contact_angle(const catalog::FingerGeometry& finger, double radius_m, double axis_x_m) {
   // a cos θ + b sin θ = c with a = axis_x - pivot_x, b = pivot_y: θ = φ + acos(c / R), φ = atan2(b, a).
@@ -99,8 +113,8 @@ double pull_in_clearance(const catalog::FingerGeometry& finger, double radius_m,
   constexpr double kStep = 0.002;  // of the object's travel: the fingertips move about as far
   double clearance = std::numeric_limits<double>::infinity();
   for (double x = axis_x_m; x > finger.palm_front_m + radius_m; x -= kStep) {
-    const double theta = pad_contact_angle(finger, radius_m, x);
-    if (std::isnan(theta) || contact_along_finger(finger, x, theta) < finger.phalanx_length_m) break;
+    const double theta = distal_contact_angle(finger, radius_m, x);
+    if (std::isnan(theta)) break;
     clearance = std::min(clearance, standing_clearance(finger, std::sin(theta), std::cos(theta), p_palm, disc_radius_m));
   }
   return clearance;
@@ -109,10 +123,7 @@ double pull_in_clearance(const catalog::FingerGeometry& finger, double radius_m,
 double wrap_start_x(const catalog::FingerGeometry& finger, double radius_m, double axis_x_m) {
   constexpr double kStep = 0.001;
   double x = axis_x_m;
-  for (; x > finger.palm_front_m + radius_m; x -= kStep) {
-    const double theta = pad_contact_angle(finger, radius_m, x);
-    if (std::isnan(theta) || contact_along_finger(finger, x, theta) < finger.phalanx_length_m) break;
-  }
+  while (x > finger.palm_front_m + radius_m && !std::isnan(distal_contact_angle(finger, radius_m, x))) x -= kStep;
   return x;
 }
 

@@ -82,10 +82,8 @@ std::vector<control::LinkSphere> finger_spheres(const PickGeometry& geometry, do
   for (int i = 0; i < spheres.per_finger; ++i) {
     const double along = finger.finger_length_m - spheres.tip_inset_m - spheres.step_m * (spheres.per_finger - 1 - i);
     for (const double side : {1.0, -1.0}) {
-      const Eigen::Vector2d pivot(finger.pivot_x_m, side * finger.pivot_y_m);
-      const Eigen::Vector2d u(std::sin(opening_rad), side * std::cos(opening_rad));
-      const Eigen::Vector2d pad_normal(std::cos(opening_rad), -side * std::sin(opening_rad));
-      const Eigen::Vector2d c = pivot + along * u + forward * pad_normal;
+      const gripper::FingerLine line = gripper::finger_line(finger, std::sin(opening_rad), std::cos(opening_rad), side);
+      const Eigen::Vector2d c = line.pivot + along * line.along + forward * line.pad_normal;
       out.push_back({.link = geometry.palm.link, .center_link = Eigen::Vector3d(c.x(), c.y(), 0.0), .radius = radius});
     }
   }

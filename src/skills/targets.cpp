@@ -167,9 +167,8 @@ std::optional<HandShape> pre_shaped_hand(std::span<const HandShape> shapes, std:
 }
 
 /// The free sample nearest the direction `facing` among those whose free arc is widest (capped at
-/// the wanted sector); -1 when none is free.
-int best_sample(const std::array<bool, kSamples>& free, double facing, const TargetConfig& config) {
-  const int wanted = static_cast<int>(std::lround(config.sector_half_angle_rad / kStep));
+/// `wanted` samples each side); -1 when none is free.
+int best_sample(const std::array<bool, kSamples>& free, double facing, int wanted) {
   int best = -1, best_width = -1;
   double best_offset = INFINITY;
   for (int s = 0; s < kSamples; ++s) {
@@ -266,13 +265,13 @@ std::vector<Candidate> rank_targets(std::span<const perception::DetectedCylinder
     const auto faces_arm = [&](int s) { return std::abs(wrap_angle(s * kStep - facing)) <= config.max_facing_angle_rad; };
     bool open_usable = false;
     for (int s = 0; s < kSamples; ++s) open_usable = open_usable || (free[static_cast<std::size_t>(s)] && faces_arm(s));
+    const int wanted = static_cast<int>(std::lround(config.sector_half_angle_rad / kStep));
     HandShape hand{};
     double palm_distance = rho;
     if (!open_usable && config.pre_shape) {
       // The pre-shaped hand over the directions that face the arm, each with its nearest fitting
       // shape; the chosen direction's shape then decides its sector.
       std::array<std::optional<HandShape>, kSamples> shapes{};
-      std::array<bool, kSamples> fits{};
       // Its pre-grasp point lies far out (the fingertips clear of the target): the wrist must reach
       // it as well as the grasp.
       const auto reachable = [&](int s, double palm_distance_m) {
@@ -285,13 +284,12 @@ std::vector<Candidate> rank_targets(std::span<const perception::DetectedCylinder
         std::optional<HandShape>& shape = shapes[static_cast<std::size_t>(s)];
         shape = pre_shaped_hand(candidates, near, ApproachFrame(s * kStep), c.radius, finger, config);
         if (shape && !(reachable(s, shape->palm_inner_m) && reachable(s, shape->pre_grasp_palm_m))) shape.reset();
-        fits[static_cast<std::size_t>(s)] = shape.has_value();
       }
       // The fitting direction nearest the arm: pre-shaped fits come in narrow arcs, and the arm
       // reaches round to the side of the goods poorly.
       int chosen = -1;
       for (int s = 0; s < kSamples; ++s) {
-        if (fits[static_cast<std::size_t>(s)] &&
+        if (shapes[static_cast<std::size_t>(s)] &&
             (chosen < 0 || std::abs(wrap_angle(s * kStep - facing)) < std::abs(wrap_angle(chosen * kStep - facing)))) {
           chosen = s;
         }
@@ -299,7 +297,6 @@ std::vector<Candidate> rank_targets(std::span<const perception::DetectedCylinder
       if (chosen >= 0) {
         hand = *shapes[static_cast<std::size_t>(chosen)];
         palm_distance = 0.5 * (hand.palm_inner_m + hand.palm_outer_m);
-        const int wanted = static_cast<int>(std::lround(config.sector_half_angle_rad / kStep));
         free.fill(false);
         for (int k = -wanted - 1; k <= wanted + 1; ++k) {
           const int s = (chosen + k + kSamples) % kSamples;
@@ -307,8 +304,7 @@ std::vector<Candidate> rank_targets(std::span<const perception::DetectedCylinder
         }
       }
     }
-    const int best = best_sample(free, facing, config);
-    const int wanted = static_cast<int>(std::lround(config.sector_half_angle_rad / kStep));
+    const int best = best_sample(free, facing, wanted);
     const int best_width = best < 0 ? 0 : std::min(free_half_width(free, best), wanted);
     const double best_offset = best < 0 ? 0.0 : std::abs(wrap_angle(best * kStep - facing));
     if (best < 0) {

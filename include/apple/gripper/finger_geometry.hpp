@@ -15,6 +15,16 @@
 
 namespace apple::gripper {
 
+/// One finger standing straight at the opening θ whose sine and cosine are given, in the palm frame:
+/// its pivot, its unit direction from the pivot to the tip, u = (sin θ, side·cos θ), and the unit
+/// normal of its pad, towards the other finger. `side` is +1 for the finger on +y, -1 for the other.
+struct FingerLine {
+  Eigen::Vector2d pivot;
+  Eigen::Vector2d along;
+  Eigen::Vector2d pad_normal;
+};
+[[nodiscard]] FingerLine finger_line(const catalog::FingerGeometry& finger, double sin_theta, double cos_theta, double side);
+
 /// Opening angle (rad) at which both pads touch an upright cylinder of `radius_m` whose axis crosses
 /// the palm x axis at `axis_x_m`: the pad line at distance radius from the axis,
 /// (axis_x - pivot_x) cos θ + pivot_y sin θ = radius + pad_offset. Returns NaN when the pads never

@@ -26,16 +26,24 @@ TEST(GraspTrial, TheIntervalsNominalPoseGraspsAndLiftsBottlesAcrossTheRadiusRang
   }
 }
 
-TEST(GraspTrial, ATrialIsAFunctionOfItsSeed) {
-  const GraspTrialConfig config;
-  const GraspTrialResult a = run_grasp_trial(APPLE_SOURCE_ROOT, 17, config);
-  const GraspTrialResult b = run_grasp_trial(APPLE_SOURCE_ROOT, 17, config);
+/// Two runs of one seed agree on everything a trial reports.
+void expect_same_trial(const GraspTrialResult& a, const GraspTrialResult& b) {
   EXPECT_EQ(a.success, b.success);
   EXPECT_EQ(a.failure, b.failure);
   EXPECT_EQ(a.radius_m, b.radius_m);
   EXPECT_EQ(a.offset_m, b.offset_m);
   EXPECT_EQ(a.time_to_stable_s, b.time_to_stable_s);
   EXPECT_EQ(a.tilt_after_grasp_rad, b.tilt_after_grasp_rad);
+  EXPECT_EQ(a.hand, b.hand);
+  EXPECT_EQ(a.neighbours, b.neighbours);
+  EXPECT_EQ(a.row_gap_m, b.row_gap_m);
+  EXPECT_EQ(a.neighbour_shift_max_m, b.neighbour_shift_max_m);
+}
+
+TEST(GraspTrial, ATrialIsAFunctionOfItsSeed) {
+  const GraspTrialConfig config;
+  const GraspTrialResult a = run_grasp_trial(APPLE_SOURCE_ROOT, 17, config);
+  expect_same_trial(a, run_grasp_trial(APPLE_SOURCE_ROOT, 17, config));
   // Offsets stay within their configured ranges.
   EXPECT_LE(a.offset_m.cwiseAbs().maxCoeff(), config.offset_m);
   EXPECT_LE(std::abs(a.yaw_offset_rad), config.offset_rad);
@@ -70,14 +78,7 @@ TEST(GraspTrial, AmongNeighboursTheOpenHandIsRefusedAndThePreShapedOneKnocksNoth
 
 TEST(GraspTrial, ADenseTrialIsAFunctionOfItsSeed) {
   const GraspTrialConfig config{.scene = GraspScene::kDense};
-  const GraspTrialResult a = run_grasp_trial(APPLE_SOURCE_ROOT, 29, config);
-  const GraspTrialResult b = run_grasp_trial(APPLE_SOURCE_ROOT, 29, config);
-  EXPECT_EQ(a.failure, b.failure);
-  EXPECT_EQ(a.hand, b.hand);
-  EXPECT_EQ(a.neighbours, b.neighbours);
-  EXPECT_EQ(a.row_gap_m, b.row_gap_m);
-  EXPECT_EQ(a.neighbour_shift_max_m, b.neighbour_shift_max_m);
-  EXPECT_EQ(a.time_to_stable_s, b.time_to_stable_s);
+  expect_same_trial(run_grasp_trial(APPLE_SOURCE_ROOT, 29, config), run_grasp_trial(APPLE_SOURCE_ROOT, 29, config));
 }
 
 }  // namespace
